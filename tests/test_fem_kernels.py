@@ -39,7 +39,7 @@ from rockblast.materials.point_update import (
 from rockblast.materials.strength import DruckerPrager, Elastic, TensileFailure, VonMises
 from rockblast.materials.strength.jh2 import JH2Params
 from rockblast.materials.strength.soil_and_foam import SoilAndFoamParams
-from rockblast.sph.table import (
+from rockblast.materials.table import (
     BURN_1MVCJ,
     BURN_BETA,
     BURN_D,

@@ -9,9 +9,9 @@ from rockblast.fem import FEMConfig, FEMSystem, box_hex, box_quad
 from rockblast.materials.eos.linear import LinearEOS
 from rockblast.materials.library import get_material
 from rockblast.materials.strength import VonMises
+from rockblast.materials.table import SolverMaterial
 from rockblast.run.protocol import Solver
 from rockblast.simulation.system import System
-from rockblast.sph.table import SolverMaterial
 from rockblast.verification.setups import elastic_material, p_wave_speed
 
 E, NU, RHO = 50e9, 0.25, 2700.0

@@ -17,8 +17,8 @@ ALLOWED = {
     "design": BASE | {"materials", "ballistics", "empirical"},
     "io": BASE,
     "sph": BASE | {"materials"},
-    "fem": BASE | {"materials", "sph"},  # the material table lives in sph/table.py
-    "simulation": BASE | {"sph", "fem"},
+    "fem": BASE | {"materials"},  # SPH and FEM share the material table, not each other
+    "simulation": BASE | {"materials", "sph", "fem"},
     "run": BASE | {"io"},
     "assembly": BASE | {"design", "materials", "empirical", "sph", "fem", "simulation"},
     "analysis": BASE | {"ballistics", "empirical", "materials"},

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rockblast.materials.eos.ideal_gas import IdealGasEOS
+from rockblast.materials.table import MaterialTable, SolverMaterial
 from rockblast.sph.boundaries import (
     Ground,
     apply_stress,
@@ -17,7 +18,6 @@ from rockblast.sph.boundaries import (
 )
 from rockblast.sph.solver import SPHConfig, SPHSolver
 from rockblast.sph.state import FIXED
-from rockblast.sph.table import MaterialTable, SolverMaterial
 from rockblast.verification.setups import elastic_material, lattice, make_state, p_wave_speed
 
 G_ACC = 9.81

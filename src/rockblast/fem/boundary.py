@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from rockblast.fem.mesh import face_elements
-from rockblast.sph.table import SHEAR
+from rockblast.materials.table import SHEAR
 
 
 def face_area_vectors(x: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -16,7 +16,7 @@ from numba import njit, prange
 
 from rockblast.fem.quad import chunk_bounds
 from rockblast.materials.point_update import material_point_update, point_pressure
-from rockblast.sph.table import BURN_1MVCJ, BURN_BETA, BURN_D, P_MIN, RHO0, SHEAR
+from rockblast.materials.table import BURN_1MVCJ, BURN_BETA, BURN_D, P_MIN, RHO0, SHEAR
 
 
 @njit(parallel=True, cache=True, error_model="numpy")

@@ -17,7 +17,7 @@ stay valid for the system's life: set_state copies into them):
 
 The material update is :func:`rockblast.materials.point_update.material_point_update`,
 the one SPH uses, fed by the element's strain rate and spin, ρ = m_e/V (exact) and the
-bulk-viscosity heating; the table is :class:`rockblast.sph.table.MaterialTable`.
+bulk-viscosity heating; the table is :class:`rockblast.materials.table.MaterialTable`.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from rockblast.fem.quad import (
     quad_forces,
     quad_kinematics,
 )
-from rockblast.sph.table import RHO0, MaterialTable
+from rockblast.materials.table import RHO0, MaterialTable
 
 _HG = {"none": HG_NONE, "viscous": HG_VISCOUS, "stiffness": HG_STIFFNESS}
 _REASONS = {

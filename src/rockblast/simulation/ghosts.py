@@ -34,8 +34,8 @@ from numba import njit
 
 from rockblast.errors import InputError
 from rockblast.fem.locate import shape_numpy
+from rockblast.materials.table import AS_EPS
 from rockblast.sph.state import GHOST
-from rockblast.sph.table import AS_EPS
 from rockblast.sph.update import total_and_artificial_stress
 
 

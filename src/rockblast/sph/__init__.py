@@ -9,10 +9,10 @@
 See docs/sph.md for the formulation and the interface treatment.
 """
 
+from rockblast.materials.table import MaterialTable, SolverMaterial
 from rockblast.sph.boundaries import Ground, apply_stress, geostatic_stress
 from rockblast.sph.solver import SPHConfig, SPHSolver
 from rockblast.sph.state import FIXED, VISCOUS, ParticleState
-from rockblast.sph.table import MaterialTable, SolverMaterial
 
 __all__ = [
     "FIXED",

@@ -27,8 +27,8 @@ from numba import njit, prange
 
 from rockblast.errors import InputError
 from rockblast.materials.eos.compiled import eos_pressure_sound_numpy
+from rockblast.materials.table import SHEAR
 from rockblast.sph.state import FIXED, VISCOUS
-from rockblast.sph.table import SHEAR
 
 
 @dataclass(frozen=True)

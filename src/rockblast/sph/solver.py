@@ -14,10 +14,10 @@ import numba
 import numpy as np
 
 from rockblast.errors import InstabilityError
+from rockblast.materials.table import ALPHA, BETA, MaterialTable
 from rockblast.sph import interactions, kernels, neighbours, update
 from rockblast.sph.boundaries import Ground, apply_ground, viscous_forces
 from rockblast.sph.state import FIELDS, GHOST, RATES, SCRATCH, VISCOUS, ParticleState
-from rockblast.sph.table import ALPHA, BETA, MaterialTable
 
 _REASONS = {1: "non-finite value (NaN/Inf)", 2: "non-positive density", 3: "runaway velocity"}
 

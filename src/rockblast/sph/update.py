@@ -27,8 +27,7 @@ from numba import njit, prange
 
 from rockblast.materials.point_update import material_point_update, point_pressure
 from rockblast.materials.strength.compiled import positive_part_scaled
-from rockblast.sph.state import FIXED, GHOST
-from rockblast.sph.table import (
+from rockblast.materials.table import (
     ADAPT_H,
     AS_EPS,
     BURN_1MVCJ,
@@ -38,6 +37,7 @@ from rockblast.sph.table import (
     RHO0,
     SHEAR,
 )
+from rockblast.sph.state import FIXED, GHOST
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -71,9 +71,9 @@ from rockblast.analysis.crush import peak_compression
 from rockblast.assembly.wall import BoreholeWall
 from rockblast.empirical.stresses import half_sine_pressure, kirsch
 from rockblast.materials.library import get_material
+from rockblast.materials.table import MaterialTable
 from rockblast.sph.borehole import BoreholeLoad
 from rockblast.sph.solver import SPHConfig
-from rockblast.sph.table import MaterialTable
 from rockblast.verification.confined import ring_probes, rock_elastic_constants
 from rockblast.verification.setups import (
     Case,

@@ -17,9 +17,9 @@ from rockblast.materials.eos.ideal_gas import IdealGasEOS
 from rockblast.materials.eos.linear import LinearEOS
 from rockblast.materials.programmed_burn import lighting_times
 from rockblast.materials.strength.elastic import Elastic
+from rockblast.materials.table import SolverMaterial
 from rockblast.sph.solver import SPHConfig, SPHSolver
 from rockblast.sph.state import FIXED, VISCOUS, ParticleState
-from rockblast.sph.table import SolverMaterial
 
 H_FACTOR = 1.3
 
