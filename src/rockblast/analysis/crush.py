@@ -16,8 +16,8 @@ Definitions used in rockblast (docs/rht.md, "Confined cylindrical charge"):
 * peak radial stress: the largest compression −σ_rr of each probe over time, the probe
   value being the median over the particles of its ring.
 
-Empirical crushed-zone estimates are collected here (physics.md gives only the attenuation
-law): see :func:`crushed_radius_attenuation`, :func:`crushed_radius_kanchibotla`,
+Empirical crushed-zone estimates are collected here beside the attenuation law: see
+:func:`crushed_radius_attenuation`, :func:`crushed_radius_kanchibotla`,
 :func:`crushed_radius_esen`.
 """
 

@@ -6,7 +6,7 @@ depth u along its hole is reached from a primer at depth u_p, fired at t_p, at
     t_l(u) = min over the primers of its column of  t_p + |τ(u) − τ(u_p)|,
     τ(u) = ∫ du'/D(u')  (travel time along the column; u/D for one explosive),
 
-the programmed-burn lighting time (physics.md, "Programmed burn": distance / D plus the
+the programmed-burn lighting time (LS-DYNA *MAT_HIGH_EXPLOSIVE_BURN: distance / D plus the
 detonator's delay, the earliest arrival over all primers) with the distance measured along
 the hole axis rather than straight through the rock. Decks that touch form one column;
 a deck separated from every primer by an inert deck is never lit (reported).

@@ -2,7 +2,8 @@
 
 Products pressure p = F·p_JWL, F = min(1, max(F1, F2)) held at 1 once reached, with
 F1 = 2(t − t_l)D/(3Δx) (lighting time t_l) and F2 = (1 − V)/(1 − V_CJ),
-1 − V_CJ = P_CJ/(ρ0 D²) (physics.md, "Programmed burn"). BETA = 0 uses both,
+1 − V_CJ = P_CJ/(ρ0 D²) (LS-DYNA *MAT_HIGH_EXPLOSIVE_BURN; Hallquist, LS-DYNA Theory
+Manual). BETA = 0 uses both,
 1 only F2 (volumetric), 2 only F1 (lighting time). The burn factor itself belongs to
 the solver; this is its parameter set.
 """

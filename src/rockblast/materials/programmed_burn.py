@@ -1,7 +1,8 @@
 """Programmed burn: lighting times and burn fraction (LS-DYNA / OpenRadioss mat005 form).
 
-Lighting time of a point x (physics.md "Programmed burn"): the earliest arrival of a
-detonation front running at the VOD D from every primer i lit at its delay t_i,
+Lighting time of a point x (LS-DYNA *MAT_HIGH_EXPLOSIVE_BURN, Theory Manual): the
+earliest arrival of a detonation front running at the VOD D from every primer i lit at
+its delay t_i,
 
     t_l(x) = min_i (|x − x_i|/D + t_i),
 

@@ -5,7 +5,7 @@ With μ = ρ/ρ0 − 1 and E = ρ0·e (energy per unit initial volume, as in LS-
 - compression (μ > 0): p = ρ0C²μ[1 + (1 − γ0/2)μ] / [1 − (S − 1)μ]² + γ0 ρ0 e
 - tension (μ ≤ 0):     p = ρ0C²μ + γ0 ρ0 e
 
-(physics.md; Meyers, Dynamic Behavior of Materials, 1994, ch. 5). The compression
+(Meyers, Dynamic Behavior of Materials, 1994, ch. 5). The compression
 branch is singular at the limiting compression μ = 1/(S − 1) (infinite Hugoniot
 pressure). Past ``DEN_MIN`` of that denominator the state is unphysical; the
 denominator is held at ``DEN_MIN`` so a runaway particle gives a huge but finite

@@ -9,7 +9,8 @@ convention of LS-DYNA *EOS_POLYNOMIAL and of the polynomial solid inside *MAT_RH
 (Riedel, Thoma, Hiermaier & Schmolinske 1999; LS-DYNA Keyword Manual, *MAT_RHT and
 *EOS_POLYNOMIAL.) Both branches give B0 ρ0 e at μ = 0, so p is continuous. The
 Hugoniot-derived coefficients are A1 = ρ0c², A2 = ρ0c²(2s − 1), A3 = ρ0c²(3s − 1)(s − 1)
-and B0 = B1 ≈ 2s − 1 (physics.md). With the porous p–α part of RHT switched off
+and B0 = B1 ≈ 2s − 1 (from the linear U_s–u_p Hugoniot expanded in μ; Meyers,
+Dynamic Behavior of Materials, 1994, ch. 5). With the porous p–α part of RHT switched off
 (α0 = 1) this is the EOS that RHT uses.
 """
 

@@ -1,7 +1,7 @@
 """Drucker–Prager pressure-dependent strength matched to Mohr–Coulomb.
 
 Yield F = √J2 + α I1 − k ≤ 0 with I1 = −3p (tension positive), i.e. √J2 ≤ k + 3αp.
-Matching to Mohr–Coulomb (φ, c) (physics.md; Chen & Mizuno 1990, Nonlinear Analysis
+Matching to Mohr–Coulomb (φ, c) (Chen & Mizuno 1990, Nonlinear Analysis
 in Soil Mechanics):
 
 * outer cone (compression meridian): α = 2 sinφ/(√3(3 − sinφ)), k = 6c cosφ/(√3(3 − sinφ));

@@ -1,6 +1,6 @@
 """Linear-elastic deviatoric response (Hooke's law in rate form, Jaumann-objective).
 
-dS/dt = 2G(ε̇ − ⅓ tr(ε̇) I) + ΩS − SΩ (physics.md "SPH for solids"; Gray, Monaghan &
+dS/dt = 2G(ε̇ − ⅓ tr(ε̇) I) + ΩS − SΩ (Libersky & Petschek 1991; Gray, Monaghan &
 Swift 2001). The pressure comes from the EOS; the shear modulus G is the only parameter.
 """
 

@@ -6,7 +6,7 @@ strength (1 − D)σ_t, damage grows with the largest principal strain increment
 (Hillerborg et al. 1976 cohesive-crack idea; ε_crack is the crack-opening strain over
 which tension falls to zero). Damaged particles carry (1 − D) of the deviatoric stress
 and of any tension (negative pressure), and nothing in tension at D = 1
-(Benz & Asphaug 1995 use the same (1 − D) scaling; physics.md "SPH for solids").
+(Benz & Asphaug 1995 use the same (1 − D) scaling).
 """
 
 from __future__ import annotations

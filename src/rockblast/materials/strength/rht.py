@@ -1,9 +1,9 @@
 """The RHT laws at one material point: one small function each, Numba scalar + NumPy twin.
 
 Riedel, Thoma, Hiermaier & Schmolinske (1999), 9th ISIEMS, and Riedel (2000), PhD thesis,
-are the primary sources (not read); the formulas are those gathered in physics.md ("Rock:
-RHT damage-plasticity") from the Kratos (Grunwald et al. 2017) and OpenRadioss
-implementations. Conventions: p* = p/fc
+are the primary sources (not read); the formulas are those of the RHT model as
+documented by Grunwald et al. 2017 (the Kratos implementation) and the OpenRadioss
+and LS-DYNA (*MAT_RHT) manuals. Conventions: p* = p/fc
 with p compression positive; stresses are equivalent (von Mises) stresses q = √(3 J2);
 θ ∈ [0, π/3] is the Lode angle with θ = 0 on the tensile meridian. Choices where the
 implementations disagree are listed in docs/rht.md. The parameter row is

@@ -1,7 +1,7 @@
 """The RHT p–α equation of state: porous compaction over a polynomial solid matrix.
 
 Herrmann (1969), J. Appl. Phys. 40, 2490 (the p–α idea); Riedel (2000) and the LS-DYNA
-*MAT_RHT card for the form used here (physics.md, "p–α EOS"):
+*MAT_RHT card for the form used here:
 
 - porosity α (α0 = ALPHA initially, 1 when fully compacted) follows the crush curve
   α(p) = 1 + (α0 − 1)[(p_co − p)/(p_co − p_el)]^NP for p_el < p < p_co (α0 below p_el,

@@ -7,14 +7,15 @@ E0C E0T EC ET BETAC BETAT PTF / GC* GT* XI D1 D2 EPM AF NF / GAMMA A1 A2 A3 PEL 
 ALPHA). Parameters are SI; every LS-DYNA name is accepted as an alias (``ALIASES``).
 
 Defaults where a card leaves a value blank:
-- LS-DYNA (physics.md): EPSF = 2.0, PTF = 0.001, ONEMPA = 0 (-> 1 MPa in the card's
-  pressure unit; in SI the factor is 1e6 Pa and is implied, so it is not stored).
+- LS-DYNA (*MAT_RHT, Keyword User's Manual vol. II): EPSF = 2.0, PTF = 0.001, ONEMPA = 0
+  (-> 1 MPa in the card's pressure unit; in SI the factor is 1e6 Pa and is implied, so
+  it is not stored).
 - Derived: BETAC = 4/(20 + 3 fc), BETAT = 2/(20 + fc) with fc in MPa (Riedel's rate
-  exponents, physics.md); T1 = A1 (Kratos RHT law and every case set here).
+  exponents, Riedel 2000); T1 = A1 (Kratos RHT law and every case set here).
 - Assumed (not verified against LS-DYNA's own defaults): PEL = 2fc/3 (the ratio in the
-  Kalatongke set and Autodyn's CONC-35MPa), and the C30/37 concrete values of physics.md
-  for the dimensionless ones (A 1.6, N 0.61, FS* 0.18, FT* 0.10, Q0 0.6805, B 0.0105,
-  GC* 0.53, GT* 0.7, XI 0.5, D1 0.04, D2 1.0, EPM 0.01, AF 1.6, NF 0.61, NP 3),
+  Kalatongke set and Autodyn's CONC-35MPa), and the C30/37 concrete values of Riedel (2000)
+  / the LS-DYNA card for the dimensionless ones (A 1.6, N 0.61, FS* 0.18, FT* 0.10,
+  Q0 0.6805, B 0.0105, GC* 0.53, GT* 0.7, XI 0.5, D1 0.04, D2 1.0, EPM 0.01, AF 1.6, NF 0.61, NP 3),
   PCO 6 GPa, ALPHA 1 (non-porous), reference rates 3e-5/3e-6 1/s, break rates 3e25 1/s.
 ONEMPA < 0 (LS-DYNA's automatic generation from fc) is refused: give the parameters.
 """

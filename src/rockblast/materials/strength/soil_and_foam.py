@@ -6,7 +6,7 @@ material cannot carry load (LS-DYNA PC). ``K_unload`` is the bulk modulus for
 unloading (LS-DYNA BULK). Units: a0 Pa², a1 Pa, a2 dimensionless, moduli Pa.
 
 Matching a cohesive-frictional Drucker–Prager cone √J2 = q (p + c cotφ) with
-q = 6 sinφ/(√3(3 − sinφ)) (compression meridian of Mohr–Coulomb; physics.md) gives
+q = 6 sinφ/(√3(3 − sinφ)) (compression meridian of Mohr–Coulomb; Chen & Mizuno 1990) gives
 a2 = q², a1 = 2q²·c cotφ, a0 = (q c cotφ)²; :meth:`from_friction` does that.
 The loading curve (volumetric strain vs pressure, EPS1..10/P1..10) is kept in
 ``curve`` for information; the flattened layout (materials/layout.py) has no room for it.
