@@ -14,7 +14,7 @@ from rockblast.assembly import AIR, EXPLOSIVE, ROCK, STEMMING, build_case
 from rockblast.assembly.charges import column_lighting, dilution_factor, explosive_variant
 from rockblast.design import Segment, design_from_dict, load_design
 from rockblast.design import geometry as geo
-from rockblast.errors import InputError
+from rockblast.errors import InputError, InputErrors
 from rockblast.materials.library import get_material
 from rockblast.units import parse_quantity
 
@@ -374,3 +374,29 @@ def test_crossing_holes_are_refused():
     with pytest.raises(InputError) as err:
         build_case(_moved(-3.3, "5 deg"))
     assert err.value.field == "holes[1].collar" and "cuts into" in err.value.reason
+
+
+def test_row_stemming_section_puts_rock_above_the_charge():
+    """``bench.stemming_section = "row"``: the stemmed stretch of a 2D slot holds the rock
+    the real row has there (same cells, the rock's material and density); 'slot' keeps
+    the stemming. Nothing else changes: same particle count and positions."""
+    slot = build_case(two_hole(), loading="borehole_pressure")
+    over = two_hole().to_dict()
+    over["bench"]["stemming_section"] = "row"
+    row = build_case(design_from_dict(over), loading="borehole_pressure")
+    assert np.count_nonzero(slot.role == STEMMING) > 0
+    assert np.count_nonzero(row.role == STEMMING) == 0
+    np.testing.assert_array_equal(row.state.x, slot.state.x)
+    was = slot.role == STEMMING
+    assert np.all(row.role[was] == ROCK)
+    rho_rock = get_material("el_aljibe_rock").density
+    np.testing.assert_allclose(row.state.rho[was], rho_rock, rtol=1e-12)
+    np.testing.assert_array_equal(row.role[~was], slot.role[~was])
+
+
+def test_row_stemming_section_refuses_collar_venting():
+    over = two_hole().to_dict()
+    over["bench"].update(stemming_section="row", venting="collar")
+    with pytest.raises(InputErrors) as exc:
+        design_from_dict(over)
+    assert [e.field for e in exc.value.errors] == ["bench.stemming_section"]

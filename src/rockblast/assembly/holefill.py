@@ -62,6 +62,8 @@ def core_particles(design, lay: HoleLayout, loading: str) -> ParticleSet:
     rock = ~in_hole & design.in_rock(x, tol=0.0)
     s0 = lay.spacings[0]
     u = cells.centre[:, 0]
+    # a 2D section standing for a row: the stretch above the charge is rock (the row's)
+    row = design.dimension == 2 and getattr(design.bench, "stemming_section", "slot") == "row"
     parts = [
         make_set(
             x[rock],
@@ -80,12 +82,15 @@ def core_particles(design, lay: HoleLayout, loading: str) -> ParticleSet:
         if not on.any():
             continue
         role = EXPLOSIVE if s.kind == "explosive" else ROLE_OF_KIND[s.kind]
+        mat = s.material
+        if row and s.kind == "stemming":
+            role, mat = ROCK, design.rock_material_at(x[on])
         parts.append(
             make_set(
                 x[on],
                 cells.volume[on],
                 s0,
-                s.material,
+                mat,
                 role,
                 hole=lay.index,
                 depth=u[on],

@@ -53,6 +53,13 @@ class Bench(Model):
     # the earliest venting); "none" keeps them in (the latest). The two bracket the real
     # hole; "none" is the default the validation cases were run with (docs/assembly.md).
     venting: Literal["none", "collar"] = "none"
+    # What a 2D section holds above the charge: "slot" a slot of stemming through the whole
+    # thickness (the stemmed hole taken literally); "row" rock, as along a real row of
+    # holes S apart the stretch above the charge is intact rock but for the holes'
+    # d/S (1.8 % at El Aljibe). ASSUMED for "row": the holes' d/S weakening is neglected,
+    # and the stemming's part, holding the gas in, is kept by the borehole load's venting
+    # "none" (docs/assembly.md).
+    stemming_section: Literal["slot", "row"] = "slot"
 
     @model_validator(mode="after")
     def _face(self) -> Bench:
@@ -67,6 +74,13 @@ class Bench(Model):
                 "charge_scaling",
                 self.charge_scaling,
                 "equivalent_energy needs bench.spacing (the hole spacing S)",
+            )
+        if self.stemming_section == "row" and self.venting != "none":
+            raise InputError(
+                "stemming_section",
+                self.stemming_section,
+                "'row' (rock above the charge) leaves no stemming plug to vent through; "
+                "use venting = 'none'",
             )
         if self.kind == "bench" and self.rock_above > 0.0:
             raise InputError(
