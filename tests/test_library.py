@@ -223,3 +223,24 @@ def test_cli_list_show_and_errors():
     assert res.exit_code == 0 and "116.3" in res.output and "MPa" in res.output
     res = runner.invoke(cli, ["materials", "granit"])
     assert res.exit_code == 2 and "not in the material library" in res.output
+
+
+def test_el_aljibe_field_reading_carries_the_measured_p_wave_speed():
+    """The two readings of the paper's 75 GPa (published-cases.md §1): as the bulk modulus
+    (el_aljibe_rock) the rock's P-wave speed is √((K + 4G/3)/ρ) = 6.93 km/s; as the P-wave
+    modulus (el_aljibe_rock_field_cp) it is the field's 5250 m/s, with the same Poisson
+    ratio ν = (3K − 2G)/(2(3K + G))."""
+    from rockblast.materials.library import get_material
+
+    def speed_and_nu(name):
+        m = get_material(name)
+        k, g, rho = m.eos.A1, m.strength.shear_modulus, m.density
+        return math.sqrt((k + 4.0 * g / 3.0) / rho), (3 * k - 2 * g) / (2 * (3 * k + g))
+
+    c1, nu1 = speed_and_nu("el_aljibe_rock")
+    c2, nu2 = speed_and_nu("el_aljibe_rock_field_cp")
+    assert c1 == pytest.approx(6933.0, rel=1e-3)
+    assert c2 == pytest.approx(5250.0, rel=2e-3)
+    assert nu2 == pytest.approx(nu1, abs=2e-3)
+    field = get_material("el_aljibe_rock_field_cp")
+    assert field.eos.A2 / field.eos.A1 == pytest.approx(90.0 / 75.0, rel=2e-3)
