@@ -368,3 +368,61 @@ def test_venting_run_resumes_bit_for_bit_through_an_hdf5_checkpoint(tmp_path):
         if isinstance(v, np.ndarray):
             assert np.array_equal(v, B[k], equal_nan=True), k
     assert A["time"] == B["time"]
+
+
+# ------------------------------------------------------------ the gas-column option
+def test_borehole_gas_option_picks_the_load_and_uniform_stays_the_default():
+    """bench.borehole_gas: "uniform" (the default) builds the uniform BoreholeLoad with the
+    same pressures as before; "column" the GasColumnLoad with one cell per wall spacing
+    along the charge, the stemming's plug (length, density, the slot's width as section,
+    2 per unit thickness of wall perimeter) and the dilution factor πd_c/(4S); an unknown
+    value is refused naming the field."""
+    from rockblast.assembly import build_case
+    from rockblast.design.load import design_from_dict
+    from rockblast.sph.column_load import GasColumnLoad
+
+    design, case = _kalatongke_quick()
+    assert design.bench.borehole_gas == "uniform"
+    uniform = borehole_load(case)
+    assert type(uniform) is BoreholeLoad
+    col = design.model_copy(
+        update={"bench": design.bench.model_copy(update={"borehole_gas": "column"})}
+    )
+    case_c = build_case(
+        col, "quick", loading="borehole_pressure", charge_scaling=design.bench.charge_scaling
+    )
+    load = borehole_load(case_c)
+    assert isinstance(load, GasColumnLoad)
+    assert np.allclose(load.factor, np.pi * 0.032 / (4 * design.bench.spacing), rtol=1e-12)
+    rho_s = get_material("el_aljibe_stemming").density
+    for k, h in enumerate(design.holes):
+        assert load.vent_area[k] == pytest.approx(h.diameter)
+        assert load.plug_density[k] == pytest.approx(rho_s)
+        assert load._plug_length[k] == pytest.approx(0.6, abs=1e-9)
+        n = load.offset[k + 1] - load.offset[k]
+        extent = np.ptp(case_c.wall.depth[case_c.wall.hole == k])
+        assert n == round(extent / np.median(case_c.state.dx0[case_c.wall.particle]))
+    assert np.allclose(load.perimeter, 2.0)
+    assert len(load.damage_vent["free"]) > 0
+    bad = design.to_dict()
+    bad["bench"]["borehole_gas"] = "tube"
+    with pytest.raises(ValueError, match="borehole_gas"):
+        design_from_dict(bad)
+
+
+def test_free_surface_is_floor_face_and_bench_top_or_roof():
+    """The free surface of a bench (El Aljibe): the floor in front, the face, the bench top
+    back to the model's end; of a heading (Kalatongke): floor, face, the opening's roof."""
+    from pathlib import Path
+
+    from rockblast.assembly.loads import free_surface
+    from rockblast.design import load_design
+
+    kal, _ = _kalatongke_quick()
+    alj = load_design(Path(__file__).resolve().parents[1] / "examples" / "el_aljibe.toml")
+    for design, end in ((kal, "x_front"), (alj, "x_back")):
+        b = design.bench
+        line = free_surface(b)
+        assert np.allclose(line[0], [b.x_front, 0.0]) and np.allclose(line[1:-1], b.face)
+        assert np.allclose(line[-1], [getattr(b, end), b.height])
+    assert kal.bench.kind == "heading" and alj.bench.kind == "bench"

@@ -13,6 +13,7 @@ from rockblast.assembly.charges import dilution_factor, explosive_variant
 from rockblast.materials.layout import EOS_JWL
 from rockblast.materials.library import get_material
 from rockblast.sph.borehole import BoreholeLoad
+from rockblast.sph.column_load import GasColumnLoad
 
 
 def _stemming_density(hole, library) -> float:
@@ -46,6 +47,8 @@ def borehole_load(case, history=None) -> BoreholeLoad:
     order = np.argsort(case.state.id)
     rows = order[np.searchsorted(case.state.id[order], ids)]
     vent = plug = None
+    if getattr(design.bench, "borehole_gas", "uniform") == "column":
+        return _column_load(case, explosives, factor, rows)
     if case.options.get("venting", "none") == "collar":
         # the collar's open section: the slot's width in 2D, the hole's area in 3D
         d = np.array([hole.diameter for hole in design.holes], float)
@@ -60,4 +63,41 @@ def borehole_load(case, history=None) -> BoreholeLoad:
         factor=factor,
         vent_area=vent,
         plug_density=plug,
+    )
+
+
+def free_surface(bench) -> np.ndarray:
+    """The section's free surface as a polyline: the floor in front, the face, and the
+    bench top (a heading: the face and the opening's roof above it)."""
+    face = np.asarray(bench.face, float)
+    end = (bench.x_front, bench.height) if bench.kind == "heading" else (bench.x_back, bench.height)
+    return np.vstack([[bench.x_front, 0.0], face, [end]])
+
+
+def _column_load(case, explosives, factor, rows) -> GasColumnLoad:
+    """The gas-column load (sph/column_load.py): the plug is the stemming (its density; its
+    section and the vents' the hole's: 2D the slot's width, 3D πd²/4; its wall perimeter
+    2D 2 per unit thickness, 3D πd); rock particles within 1.5 spacings of the free surface
+    (x–y section) are where damage venting ends."""
+    from rockblast.assembly.particles import ROCK
+    from rockblast.design.geometry import polyline_distance
+
+    design = case.design
+    lib = tuple(design.materials.library)
+    d = np.array([hole.diameter for hole in design.holes], float)
+    two = design.dimension == 2
+    st = case.state
+    rock = st.id[case.role[st.id] == ROCK] if case.role.size else st.id[:0]
+    near = polyline_distance(st.x[:, :2], free_surface(design.bench)) <= 1.5 * st.dx0
+    free = st.id[near & (case.role[st.id] == ROCK)]
+    return GasColumnLoad(
+        case.wall,
+        explosives,
+        st.x[rows],
+        st.dx0[rows],
+        factor=factor,
+        vent_area=d if two else 0.25 * np.pi * d**2,
+        plug_density=[_stemming_density(hole, lib) for hole in design.holes],
+        perimeter=np.full(d.size, 2.0) if two else np.pi * d,
+        damage_vent={"free": free, "rock": rock, "threshold": 0.9, "every": 2e-5},
     )

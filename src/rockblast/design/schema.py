@@ -53,6 +53,11 @@ class Bench(Model):
     # the earliest venting); "none" keeps them in (the latest). The two bracket the real
     # hole; "none" is the default the validation cases were run with (docs/assembly.md).
     venting: Literal["none", "collar"] = "none"
+    # Borehole-pressure loading: "uniform" gives each hole one pressure (the default);
+    # "column" makes its gas a column of cells along the hole with a stemming plug held by
+    # wall friction and venting where damage reaches the free face (sph/column_load.py;
+    # it has its own venting, so `venting` applies to "uniform" only).
+    borehole_gas: Literal["uniform", "column"] = "uniform"
 
     @model_validator(mode="after")
     def _face(self) -> Bench:
