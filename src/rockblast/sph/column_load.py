@@ -121,6 +121,7 @@ class GasColumnLoad(BoreholeLoad):
         self.m, self.P, self.E = np.zeros(nc), np.zeros(nc), np.zeros(nc)
         self.lit = np.zeros(nc, bool)
         self.open = np.zeros(nc, bool)  # vented through damage
+        self.t_open = np.full(nc, np.nan)  # when (and where) damage opened a cell
         self.ejected = np.zeros(nh, bool)
         self.budget = np.zeros((nh, 4))  # released, wall work, vented mass, vented energy
         self.x_prev = self.x0.copy()
@@ -205,6 +206,7 @@ class GasColumnLoad(BoreholeLoad):
             if time >= self.t_check + float(self.damage_vent.get("every", 2e-5)):
                 self.t_check = time
                 self._check_damage(state)
+                self.t_open[self.open & np.isnan(self.t_open)] = time
 
     def _flow(self, k, s, geo, V, dt):
         """Subcycled Rusanov steps of hole k's column over dt, with its vents as sinks."""
@@ -293,6 +295,7 @@ class GasColumnLoad(BoreholeLoad):
             "E": self.E.copy(),
             "lit": self.lit.astype(np.int8),
             "open": self.open.astype(np.int8),
+            "t_open": self.t_open.copy(),
             "ejected": self.ejected.astype(np.int8),
             "plug": self.plug.copy(),
             "budget": self.budget.copy(),
@@ -305,6 +308,7 @@ class GasColumnLoad(BoreholeLoad):
         self.m, self.P, self.E = (np.array(state[k], float) for k in ("m", "P", "E"))
         self.lit = np.array(state["lit"]).astype(bool)
         self.open = np.array(state["open"]).astype(bool)
+        self.t_open = np.array(state["t_open"], float)
         self.ejected = np.array(state["ejected"]).astype(bool)
         self.vented = self.ejected.copy()
         self.plug = np.array(state["plug"], float)
