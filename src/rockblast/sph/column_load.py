@@ -80,7 +80,7 @@ class GasColumnLoad(BoreholeLoad):
         self.mu, self.k_lat = float(friction), float(lateral)
         depth = np.asarray(wall.depth, float)
         size = float(np.median(self.spacing)) if cell is None else float(cell)
-        self.cells, self.dz, self.offset = [], np.zeros(nh), [0]
+        self.dz, self.offset = np.zeros(nh), [0]
         self.face_cell = np.zeros(self.particle.size, np.int64)  # global cell index
         for k in range(nh):
             on = self.hole == k
