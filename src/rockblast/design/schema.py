@@ -60,6 +60,11 @@ class Bench(Model):
     # and the stemming's part, holding the gas in, is kept by the borehole load's venting
     # "none" (docs/assembly.md).
     stemming_section: Literal["slot", "row"] = "slot"
+    # Borehole-pressure loading: "uniform" gives each hole one pressure (the default);
+    # "column" makes its gas a column of cells along the hole with a stemming plug held by
+    # wall friction and venting where damage reaches the free face (sph/column_load.py;
+    # it has its own venting, so `venting` applies to "uniform" only).
+    borehole_gas: Literal["uniform", "column"] = "uniform"
 
     @model_validator(mode="after")
     def _face(self) -> Bench:
