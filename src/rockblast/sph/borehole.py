@@ -7,8 +7,8 @@ follows the JWL isentrope through the constant-volume explosion state (V = 1, E 
 every JWL isentrope has the form p_s(V) = A e^(−R1 V) + B e^(−R2 V) + C V^(−(1+ω)) with
 E_s(V) = (A/R1) e^(−R1 V) + (B/R2) e^(−R2 V) + C/(ω V^ω) (Lee, Hornig & Kury 1968;
 LS-DYNA *EOS_JWL), so E_s(1) = E0 fixes C = ω(E0 − (A/R1)e^(−R1) − (B/R2)e^(−R2)).
-For the El Aljibe emulsion this gives p_s(1) = 2.0 GPa, the explosion pressure quoted in
-shared/reference/physics.md.
+For the El Aljibe emulsion this gives p_s(1) = 2.0 GPa, its explosion pressure
+(docs/materials.md).
 
 The relative volume is that of the lit part of the hole: V = V_cav,lit / V_charge,lit, so a
 decoupled charge (cavity larger than the charge) starts below its explosion pressure, as
