@@ -1,97 +1,146 @@
-"""SI quantities from numbers or strings with units ("89 mm", "25 ms", "7.94 GPa").
+"""SI quantities from numbers or strings with units ("89 mm", "25 ms", "7.94 GPa", "0.8 g/cc").
 
 Numbers are taken as SI already. Angles are the one exception users expect: plain
 numbers for angles are degrees (as on every blast plan), strings may say "deg" or "rad".
+
+Unit strings are read by pint (https://pint.readthedocs.io), so every unit people write
+("g/cc", "kg/m³", "lb", "msec", "ksi", "ft") is understood without a table of our own;
+"m3"-style exponents are read as powers ("kg/m3" is kg/m³). The registry is built once, on
+the first string with a unit, and the SI factor of each unit string is cached, so a design
+of thousands of quantities parses in milliseconds after that.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import re
+from collections.abc import Iterator, Mapping
 
 from rockblast.errors import InputError
 
-_PREFIX = {
-    "G": 1e9,
-    "M": 1e6,
-    "k": 1e3,
-    "": 1.0,
-    "c": 1e-2,
-    "m": 1e-3,
-    "u": 1e-6,
-    "µ": 1e-6,
-    "μ": 1e-6,
-    "n": 1e-9,
+# rockblast dimension -> pint dimensionality (as pint prints it) of its SI unit.
+_SI = {
+    "length": "meter",
+    "time": "second",
+    "pressure": "pascal",
+    "density": "kg/m**3",
+    "velocity": "m/s",
+    "acceleration": "m/s**2",
+    "mass": "kg",
+    "energy": "joule",
+    "specific_energy": "J/kg",
+    "linear_density": "kg/m",
+    "rate": "1/s",
+    "angle": "degree",
+    "dimensionless": "dimensionless",
+    "temperature": "kelvin",
+    "area": "m**2",
+    "volume": "m**3",
+}
+DIMENSIONS = sorted(_SI)
+
+# Energy per unit volume (JWL E0) has the dimension of a pressure; a powder factor that of
+# a density.
+_ALIASES = {
+    "energy_density": "pressure",
+    "stress": "pressure",
+    "modulus": "pressure",
+    "powder_factor": "density",
 }
 
-# unit symbol -> (factor to SI, dimension)
-UNITS: dict[str, tuple[float, str]] = {}
-
-
-def _add(symbol: str, factor: float, dim: str, prefixes: str = "") -> None:
-    UNITS[symbol] = (factor, dim)
-    for p in prefixes:
-        UNITS[p + symbol] = (factor * _PREFIX[p], dim)
-
-
-_add("m", 1.0, "length", "kcmuµμn")
-_add("in", 0.0254, "length")
-_add("ft", 0.3048, "length")
-_add("s", 1.0, "time", "mµμun")
-_add("min", 60.0, "time")
-_add("Pa", 1.0, "pressure", "GMk")
-_add("bar", 1e5, "pressure", "k")
-_add("kbar", 1e8, "pressure")
-_add("Mbar", 1e11, "pressure")
-_add("psi", 6894.757293168, "pressure")
-_add("kg/m3", 1.0, "density")
-_add("kg/m^3", 1.0, "density")
-_add("g/cm3", 1000.0, "density")
-_add("g/cm^3", 1000.0, "density")
-_add("t/m3", 1000.0, "density")
-_add("t/m^3", 1000.0, "density")
-_add("m/s", 1.0, "velocity")
-_add("km/s", 1000.0, "velocity")
-_add("mm/us", 1000.0, "velocity")
-_add("mm/µs", 1000.0, "velocity")
-_add("m/s2", 1.0, "acceleration")
-_add("m/s^2", 1.0, "acceleration")
-_add("kg", 1.0, "mass")
-_add("g", 1e-3, "mass")
-_add("t", 1000.0, "mass")
-_add("J", 1.0, "energy", "GMk")
-_add("J/kg", 1.0, "specific_energy")
-_add("kJ/kg", 1e3, "specific_energy")
-_add("MJ/kg", 1e6, "specific_energy")
-_add("kg/m", 1.0, "linear_density")
-_add("kg/m3_charge", 1.0, "powder_factor")
-_add("1/s", 1.0, "rate")
-_add("/s", 1.0, "rate")
-_add("Hz", 1.0, "rate")
-_add("deg", 1.0, "angle")
-_add("°", 1.0, "angle")
-_add("rad", 180.0 / math.pi, "angle")
-_add("%", 0.01, "dimensionless")
-_add("K", 1.0, "temperature")
-_add("m2", 1.0, "area")
-_add("m^2", 1.0, "area")
-_add("m3", 1.0, "volume")
-_add("m^3", 1.0, "volume")
-
-DIMENSIONS = sorted({d for _, d in UNITS.values()} | {"dimensionless"})
-
-# Energy per unit volume (JWL E0) has the dimension of a pressure.
-_ALIASES = {"energy_density": "pressure", "stress": "pressure", "modulus": "pressure"}
+# The units an error message suggests for each dimension (any unit pint reads is accepted).
+_SUGGESTED = {
+    "length": ["m", "mm", "cm", "km", "in", "ft"],
+    "time": ["s", "ms", "us", "min"],
+    "pressure": ["Pa", "kPa", "MPa", "GPa", "bar", "kbar", "Mbar", "psi"],
+    "density": ["kg/m3", "g/cm3", "g/cc", "t/m3"],
+    "velocity": ["m/s", "km/s", "mm/us"],
+    "acceleration": ["m/s2"],
+    "mass": ["kg", "g", "t", "lb"],
+    "energy": ["J", "kJ", "MJ", "GJ"],
+    "specific_energy": ["J/kg", "kJ/kg", "MJ/kg"],
+    "linear_density": ["kg/m"],
+    "rate": ["1/s", "Hz"],
+    "angle": ["deg", "rad"],
+    "dimensionless": ["%"],
+    "temperature": ["K", "degC"],
+    "area": ["m2"],
+    "volume": ["m3"],
+}
+# pint calls angles dimensionless; only these units make an angle (and none of them a
+# plain ratio).
+_ANGLE_UNITS = {"radian", "degree", "arcminute", "arcsecond", "turn", "gradian"}
 
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 # The number is atomic so that "3e-5 1/s" is not read as 3 with unit "e-5 1/s".
 _QUANTITY = re.compile(rf"^\s*((?>{_NUMBER}))(?:\s*([^\s\d].*?)|\s+(\S.*?))?\s*$")
+# "m3", "s2": a unit name directly followed by an exponent.
+_POWER = re.compile(r"([A-Za-zµμ])(\d+)\b")
+
+
+@functools.cache
+def registry():
+    """The shared pint registry (built once; its parsed definitions cached on disk)."""
+    import pint
+
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except OSError:  # no writable cache folder: build it in memory
+        return pint.UnitRegistry()
+
+
+def _pint_text(unit: str) -> str:
+    text = _POWER.sub(r"\1**\2", unit.strip())
+    return "1" + text if text.startswith("/") else text
+
+
+@functools.cache
+def _lookup(unit: str) -> tuple[float, float, str] | None:
+    """(factor, offset, dimension) of a unit string: SI = number·factor + offset; None when
+    pint does not know it. The dimension is one of DIMENSIONS, or pint's own wording."""
+    ureg = registry()
+    try:
+        u = ureg.parse_units(_pint_text(unit))
+    except Exception:  # pint's parser raises many kinds (tokenize, syntax, undefined unit)
+        return None
+    for dim, si in _SI.items():
+        if dim == "angle" and not (set(u._units) and set(u._units) <= _ANGLE_UNITS):
+            continue
+        if dim == "dimensionless" and set(u._units) & _ANGLE_UNITS:
+            continue
+        if u.dimensionality == ureg.parse_units(si).dimensionality:
+            zero = ureg.Quantity(0.0, u).to(si).magnitude
+            one = ureg.Quantity(1.0, u).to(si).magnitude
+            # 15 significant digits: drop the last-bit noise of pint's factor products
+            # (g/cc is exactly 1000 kg/m3, not 999.9999999999999)
+            return float(f"{one - zero:.15g}"), float(f"{zero:.15g}"), dim
+    return 1.0, 0.0, str(u.dimensionality)
+
+
+class _UnitTable(Mapping):
+    """``UNITS[symbol] -> (factor to SI, dimension)`` for any unit string pint reads
+    (lookups are cached; iteration lists only the suggested units)."""
+
+    def __getitem__(self, unit: str) -> tuple[float, str]:
+        hit = _lookup(unit) if isinstance(unit, str) and unit.strip() else None
+        if hit is None or hit[2] not in _SI:
+            raise KeyError(unit)
+        return hit[0], hit[2]
+
+    def __iter__(self) -> Iterator[str]:
+        return (u for units in _SUGGESTED.values() for u in units)
+
+    def __len__(self) -> int:
+        return sum(len(v) for v in _SUGGESTED.values())
+
+
+UNITS = _UnitTable()
 
 
 def units_for(dimension: str) -> list[str]:
-    """Unit symbols accepted for a dimension (for error messages)."""
-    dim = _ALIASES.get(dimension, dimension)
-    return [u for u, (_, d) in UNITS.items() if d == dim]
+    """Unit symbols suggested for a dimension (for error messages)."""
+    return list(_SUGGESTED.get(_ALIASES.get(dimension, dimension), []))
 
 
 def parse_quantity(value: object, dimension: str, field: str = "value") -> float:
@@ -116,14 +165,15 @@ def parse_quantity(value: object, dimension: str, field: str = "value") -> float
     number, unit = float(m.group(1)), (m.group(2) or m.group(3) or "").strip()
     if not unit:
         return _finite(number, field, value)
-    if unit not in UNITS:
+    hit = _lookup(unit)
+    if hit is None:
         raise InputError(
             field,
             value,
             f"unknown unit '{unit}' for a {dimension}; use one of "
             f"{', '.join(units_for(dim)) or 'plain numbers'}",
         )
-    factor, udim = UNITS[unit]
+    factor, offset, udim = hit
     if udim != dim:
         raise InputError(
             field,
@@ -131,7 +181,7 @@ def parse_quantity(value: object, dimension: str, field: str = "value") -> float
             f"unit '{unit}' is a {udim}, but a {dimension} is "
             f"expected; use one of {', '.join(units_for(dim))}",
         )
-    return _finite(number * factor, field, value)
+    return _finite(number * factor + offset, field, value)
 
 
 def _finite(x: float, field: str, value: object) -> float:

@@ -104,10 +104,22 @@ def sweep_cmd(design, delays, params, preset, output, scheduler, workers, as_jso
         raise InputError("--workers", workers, "must be at least 1")
     out = Path(output or f"sweep_{Path(design).stem}_{parameter.split('[')[0]}")
     sweep_specs(design, parameter, values, preset=preset, output=out)  # fail before Dask
+    _require_dask()
     result = sweep(
         design, parameter, values, preset=preset, output=out, scheduler=scheduler, n_workers=workers
     )
     emit(result, as_json, _human_sweep)
+
+
+def _require_dask() -> None:
+    """Dask is the optional ``studies`` extra: say how to get it instead of a traceback."""
+    import importlib.util
+
+    if importlib.util.find_spec("dask") is None or importlib.util.find_spec("distributed") is None:
+        raise click.ClickException(
+            "rockblast sweep runs its variants on Dask, which is not installed: "
+            "pip install 'rockblast[studies]'"
+        )
 
 
 def _bounds(text: str):

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-import re
 from pathlib import Path
+
+import tomli_w
 
 from rockblast.materials.library import _dimension
 
@@ -143,37 +143,23 @@ def material_to_table(mat) -> dict:
     return out
 
 
-def _toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
-
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if not math.isfinite(v):
-            raise ValueError(f"cannot write {v} to TOML")
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
 def dumps_library(entries: dict[str, dict], header: str = "") -> str:
-    """TOML text of raw library entries (one table per entry, sub-tables per section)."""
-    lines = [f"# {h}" for h in header.splitlines()] if header else []
-    for name, entry in entries.items():
-        lines += ["", f"[{_toml_key(name)}]"]
-        subs = {k: v for k, v in entry.items() if isinstance(v, dict)}
-        lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in entry.items() if k not in subs]
-        for sub, table in subs.items():
-            lines += ["", f"[{_toml_key(name)}.{_toml_key(sub)}]"]
-            lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines).lstrip("\n") + "\n"
+    """TOML text of raw library entries (one table per entry, sub-tables per section),
+    written by tomli-w; non-finite numbers are refused (a library holds measured values)."""
+    _finite_only(entries)
+    head = "".join(f"# {h}\n" for h in header.splitlines())
+    return head + ("\n" if head else "") + tomli_w.dumps(entries)
+
+
+def _finite_only(node) -> None:
+    if isinstance(node, dict):
+        for v in node.values():
+            _finite_only(v)
+    elif isinstance(node, list | tuple):
+        for v in node:
+            _finite_only(v)
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise ValueError(f"cannot write {node} to TOML")
 
 
 def write_library_toml(materials, path, header: str = "") -> Path:

@@ -19,9 +19,9 @@ exactly what ran. Named changes:
 from __future__ import annotations
 
 import copy
-import json
-import re
 from pathlib import Path
+
+import tomli_w
 
 from rockblast.errors import InputError
 from rockblast.units import parse_quantity
@@ -30,7 +30,6 @@ ENERGY = "explosive_energy"
 TENSILE = "rock_tensile_strength"
 #: JWL coefficients scaled by ``explosive_energy``.
 JWL_SCALED = ("A", "B", "C", "E0")
-_BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
 def _library(design):
@@ -87,39 +86,9 @@ def change_material(entries: dict, design, parameter: str, value) -> dict:
     return out
 
 
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int | float):
-        return repr(float(v)) if isinstance(v, float) else str(v)
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    return json.dumps(str(v), ensure_ascii=False)
-
-
-def _toml_key(k: str) -> str:
-    return k if _BARE.match(k) else json.dumps(k, ensure_ascii=False)
-
-
 def toml_tables(entries: dict) -> str:
-    """TOML text of nested tables of scalars and lists (the library format)."""
-    lines: list[str] = []
-
-    def table(name, body):
-        lines.append(f"[{name}]")
-        subs = []
-        for k, v in body.items():
-            if isinstance(v, dict):
-                subs.append((k, v))
-            else:
-                lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
-        lines.append("")
-        for k, v in subs:
-            table(f"{name}.{_toml_key(k)}", v)
-
-    for name, body in entries.items():
-        table(_toml_key(name), body)
-    return "\n".join(lines)
+    """TOML text of nested tables of scalars and lists (the library format, by tomli-w)."""
+    return tomli_w.dumps(entries)
 
 
 def with_materials(raw: dict, entries: dict, path: Path) -> dict:
