@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +16,7 @@ from hypothesis import strategies as st
 from rockblast.cli.main import cli
 from rockblast.design import Design, design_from_dict, read_toml
 from rockblast.errors import InputError, InputErrors
+from rockblast.units import UNITS
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = read_toml(ROOT / "examples" / "el_aljibe.toml")
@@ -158,13 +160,13 @@ def test_negative_length(path, x, unit):
     path=st.sampled_from(POSITIVE_LENGTHS),
     x=st.floats(min_value=0.01, max_value=100),
     unit=st.one_of(
-        st.sampled_from(["ms", "GPa", "kg", "deg", "m/s", "furlong", "mmm"]),
+        st.sampled_from(["ms", "GPa", "kg", "deg", "m/s", "furlongz", "mmm"]),
         st.from_regex(r"[a-zA-Z%/]{1,6}", fullmatch=True),
     ),
 )
 def test_garbage_unit(path, x, unit):
-    if unit in ("m", "km", "cm", "mm", "um", "nm", "in", "ft"):
-        return  # a real length unit: that is not garbage
+    if UNITS.get(unit, (None, None))[1] == "length":
+        return  # a real length unit (pint knows furlongs, mils, "Mm"): that is not garbage
     data = copy.deepcopy(BASE)
     parent, key = _parent(data, path)
     parent[key] = f"{x} {unit}"
@@ -274,9 +276,14 @@ def test_cli_malformed_file(tmp_path, monkeypatch, name):
         (tmp_path / name).write_text(text)
     res = CliRunner().invoke(cli, ["check", name, "--json"])
     assert res.exit_code == 2
-    assert res.stdout == "" and res.stderr.startswith("error: ")
-    assert "Traceback" not in res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]
+    # with --json the error is itself the one JSON object on stdout (issue 16)
+    obj = json.loads(res.stdout)
+    assert obj["error"]["exit_status"] == 2 and obj["error"]["count"] == len(obj["errors"]) > 0
+    assert all(e["field"] and e["reason"] for e in obj["errors"])
+    res = CliRunner().invoke(cli, ["check", name])  # without: messages on stderr
+    assert res.exit_code == 2 and res.stdout == "" and res.stderr.startswith("error: ")
 
 
 def test_cli_subprocess_exit_status(tmp_path):

@@ -2,6 +2,34 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
+
+def _folded(text: str) -> str:
+    """Case and separators do not count when matching names ("Mong-Son ANFO" ~ mong_son_anfo)."""
+    return text.lower().replace("-", "_").replace(" ", "_")
+
+
+def near_names(name: object, candidates: Iterable[object], n: int = 3) -> list[str]:
+    """The candidates closest to ``name``: a match up to case and separators first, else up
+    to ``n`` spellings difflib rates at least 0.6 alike (Ratcliff–Obershelp similarity)."""
+    cands = list(dict.fromkeys(str(c) for c in candidates))
+    key = _folded(str(name))
+    exact = [c for c in cands if _folded(c) == key]
+    if exact:
+        return exact[:1]
+    folded = {}
+    for c in cands:
+        folded.setdefault(_folded(c), c)
+    return [folded[m] for m in difflib.get_close_matches(key, list(folded), n=n, cutoff=0.6)]
+
+
+def did_you_mean(name: object, candidates: Iterable[object], n: int = 3) -> str:
+    """'; did you mean `anfo`?' for a near-miss name, or '' when nothing is close."""
+    near = near_names(name, candidates, n)
+    return f"; did you mean {', '.join(f'`{c}`' for c in near)}?" if near else ""
+
 
 class InputError(ValueError):
     """Bad user input: names the field, the offending value and the reason.
@@ -14,6 +42,13 @@ class InputError(ValueError):
         self.value = value
         self.reason = reason
         super().__init__(f"{field}: {reason} (got {value!r})")
+
+    def as_dict(self) -> dict:
+        """``{"field", "value", "reason"}`` for JSON output (value as given, or its repr)."""
+        value = self.value
+        if not isinstance(value, str | int | float | bool | list | dict | type(None)):
+            value = repr(value)
+        return {"field": self.field, "value": value, "reason": self.reason}
 
 
 class InputErrors(ValueError):

@@ -319,7 +319,6 @@ def _materials(d) -> list[InputError]:
 
 
 def _closest(name: str, known) -> str:
-    import difflib
+    from rockblast.errors import did_you_mean
 
-    near = difflib.get_close_matches(name, sorted(known), n=3)
-    return f"; did you mean {', '.join(near)}?" if near else ""
+    return did_you_mean(name, sorted(known))

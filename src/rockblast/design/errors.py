@@ -7,20 +7,21 @@ lists the keys the table accepts and the nearest spelling.
 
 from __future__ import annotations
 
-import difflib
 import types
 import typing
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from rockblast.errors import InputError, InputErrors
+from rockblast.errors import InputError, InputErrors, did_you_mean
 
 # Error type used for our own messages (design/quantities.py ``fail``); the translator
 # shows ``msg`` verbatim.
 RB_ERROR = "rockblast"
 
 _MAX_REPR = 120
+# What to give instead, for a required field that has an alternative ((holder, key) -> text).
+_MISSING_HINT: dict[tuple, str] = {}
 
 
 def _unwrap(t: Any) -> Any:
@@ -99,12 +100,10 @@ def _reason(err: dict, holder: type[BaseModel] | None, key: Any) -> str:
     if typ == RB_ERROR:
         return msg
     if typ == "missing":
-        return "required field is missing"
+        return "required field is missing" + _MISSING_HINT.get((holder, key), "")
     if typ == "extra_forbidden":
         allowed = _keys(holder) if holder is not None else []
-        near = difflib.get_close_matches(str(key), allowed, n=1)
-        hint = f"; did you mean '{near[0]}'?" if near else ""
-        return f"unknown key '{key}'{hint} (allowed: {', '.join(allowed)})"
+        return f"unknown key '{key}'{did_you_mean(key, allowed, 1)} (allowed: {', '.join(allowed)})"
     if typ in ("float_type", "float_parsing"):
         return "expected a number"
     if typ in ("int_type", "int_parsing", "int_from_float"):
@@ -118,7 +117,12 @@ def _reason(err: dict, holder: type[BaseModel] | None, key: Any) -> str:
     if typ in ("dict_type", "model_type", "model_attributes_type"):
         return "expected a table (key = value pairs)"
     if typ == "literal_error":
-        return f"must be one of {ctx.get('expected')}"
+        allowed = [a.strip().strip("'\"") for a in str(ctx.get("expected", "")).split(" or ")]
+        allowed = [x for part in allowed for x in part.split(", ")]
+        hint = (
+            did_you_mean(err.get("input"), allowed, 1) if isinstance(err.get("input"), str) else ""
+        )
+        return f"must be one of {ctx.get('expected')}{hint}"
     if typ == "union_tag_invalid":
         return f"must be one of {ctx.get('expected_tags')}"
     if typ == "union_tag_not_found":

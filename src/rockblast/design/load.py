@@ -9,7 +9,7 @@ from typing import Any
 
 from rockblast.design.model import Design
 from rockblast.design.quantities import BASE_DIR
-from rockblast.errors import InputError, InputErrors
+from rockblast.errors import InputError, InputErrors, did_you_mean
 
 _LINE = re.compile(r"\(at line (\d+), column (\d+)\)")
 
@@ -47,11 +47,74 @@ def design_from_dict(data: Any, base_dir: str | Path | None = None) -> Design:
         raise InputErrors(
             [InputError("design", type(data).__name__, "a design is a table (dict) of sections")]
         )
-    token = BASE_DIR.set(str(Path(base_dir) if base_dir is not None else Path.cwd()))
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    token = BASE_DIR.set(str(base))
     try:
         return Design.model_validate(data)
+    except InputErrors as exc:
+        # Material names do not depend on the other fields: a misspelt explosive is named
+        # with a misspelt unit elsewhere, not only once that is fixed.
+        seen = {e.field for e in exc.errors}
+        more = [e for e in _raw_material_errors(data, base) if e.field not in seen]
+        if not more:
+            raise
+        raise InputErrors(exc.errors + more) from None
     finally:
         BASE_DIR.reset(token)
+
+
+def _table(node: Any, key: str) -> Any:
+    return node.get(key) if isinstance(node, dict) else None
+
+
+def _list(node: Any, key: str) -> list:
+    v = _table(node, key)
+    return v if isinstance(v, list) else []
+
+
+def _raw_slots(data: dict):
+    """(field path, material name) of every material a raw design names."""
+    rock = _table(data, "rock")
+    yield "rock.material", _table(rock, "material")
+    for key in ("layers", "inclusions", "joints"):
+        for i, x in enumerate(_list(rock, key)):
+            yield f"rock.{key}[{i}].material", _table(x, "material")
+    holes = [(f"holes[{i}]", h) for i, h in enumerate(_list(data, "holes"))]
+    if isinstance(_table(_table(data, "pattern"), "hole"), dict):
+        holes.append(("pattern.hole", data["pattern"]["hole"]))
+    for p, h in holes:
+        charge = _table(h, "charge")
+        yield f"{p}.charge.explosive", _table(charge, "explosive")
+        for k, dk in enumerate(_list(charge, "decks")):
+            yield f"{p}.charge.decks[{k}].explosive", _table(dk, "explosive")
+        yield f"{p}.stemming.material", _table(_table(h, "stemming"), "material")
+        for key in ("air_decks", "stemming_decks"):
+            for k, dk in enumerate(_list(h, key)):
+                yield f"{p}.{key}[{k}].material", _table(dk, "material")
+
+
+def _raw_material_errors(data: dict, base: Path) -> list[InputError]:
+    """Unknown material names of a raw design (none when its library files cannot be read:
+    the design's own errors say why)."""
+    from rockblast.materials.library import material_names
+
+    files = _list(_table(data, "materials"), "library")
+    paths = [base / f for f in files if isinstance(f, str)]
+    if len(paths) != len(files) or not all(p.is_file() for p in paths):
+        return []
+    try:
+        known = set(material_names(tuple(str(p.resolve()) for p in paths)))
+    except (InputError, InputErrors):
+        return []
+    return [
+        InputError(
+            path,
+            name,
+            "not in the material library (see `rockblast materials`)" + did_you_mean(name, known),
+        )
+        for path, name in _raw_slots(data)
+        if isinstance(name, str) and name not in known
+    ]
 
 
 def load_design(path: str | Path, preset: str | None = None) -> Design:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -17,15 +18,18 @@ from rockblast.design.control import (
     RunControl,
     Timing,
 )
+from rockblast.design.errors import _MISSING_HINT
 from rockblast.design.holes import Hole, Segment
+from rockblast.design.pattern import Pattern, expand
 from rockblast.design.quantities import Model
 from rockblast.design.schema import Bench, MaterialsConfig, RockMass
-from rockblast.errors import InputError, InputErrors
+from rockblast.errors import InputError, InputErrors, did_you_mean
 
 # Collars and monitors may sit on the rock surface; this much numerical slack is allowed.
 SURFACE_TOL_M = 1e-3
 # |given subdrill - subdrill implied by length, inclination and bench height| allowed.
 SUBDRILL_TOL_M = 0.05
+_HOLE_FIELD = re.compile(r"^holes\[(\d+)\](.*)$")
 
 
 def _dimension(v: Any) -> Any:
@@ -42,6 +46,9 @@ class Design(Model):
     bench: Bench
     rock: RockMass
     holes: list[Hole] = Field(min_length=1)
+    # The pattern the holes were generated from (design/pattern.py); to_dict writes the
+    # holes, so it is left out there.
+    pattern: Pattern | None = Field(default=None, exclude=True)
     timing: Timing = Timing()
     resolution: Resolution
     boundaries: Boundaries = Boundaries()
@@ -50,6 +57,16 @@ class Design(Model):
     monitors: list[Monitor] = []
     materials: MaterialsConfig = MaterialsConfig()
 
+    @model_validator(mode="before")
+    @classmethod
+    def _holes_from_pattern(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        if data.get("pattern") is None:
+            return data
+        out = expand(data, _dimension(data.get("dimension", 2)))
+        return {**out, "pattern": data["pattern"]}
+
     @model_validator(mode="after")
     def _complete(self) -> Design:
         from rockblast.design.checks import semantic_errors
@@ -57,13 +74,33 @@ class Design(Model):
         errors: list[InputError] = []
         holes = [self._resolve_length(i, h, errors) for i, h in enumerate(self.holes)]
         if errors:
-            raise InputErrors(errors)
+            raise InputErrors(self._named(errors))
         # Completing derived fields of a frozen model in its own validator.
         self.__dict__["holes"] = holes
         errors = semantic_errors(self)
         if errors:
-            raise InputErrors(errors)
+            raise InputErrors(self._named(errors))
         return self
+
+    def _named(self, errors: list[InputError]) -> list[InputError]:
+        """Errors of generated holes named after the pattern field that made them (once,
+        listing the holes), not after a ``holes[i]`` that the file does not have."""
+        if self.pattern is None:
+            return errors
+        merged: dict[tuple, tuple[InputError, list[str]]] = {}
+        for e in errors:
+            m = _HOLE_FIELD.match(e.field)
+            if m is None:
+                merged[(e.field, e.reason, id(e))] = (e, [])
+                continue
+            rest = m.group(2)
+            field = "pattern" if rest in ("", ".collar") else f"pattern.hole{rest}"
+            first, names = merged.setdefault((field, e.reason), (e, []))
+            names.append(self.holes[int(m.group(1))].name or m.group(1))
+        return [
+            InputError(k[0], e.value, f"{e.reason} (hole {', '.join(names)})") if names else e
+            for k, (e, names) in merged.items()
+        ]
 
     def _resolve_length(self, i: int, h: Hole, errors: list[InputError]) -> Hole:
         """Fill ``length`` from ``subdrill`` or vice versa: vertical depth L cos i equals the
@@ -175,6 +212,13 @@ class Design(Model):
 
     def at_resolution(self, preset: str) -> Design:
         """The same design with the base resolution replaced by a named preset."""
+        names = self.resolution.names()
+        if preset not in names:
+            raise InputError(
+                "resolution.preset",
+                preset,
+                f"no such preset (available: {', '.join(names)}){did_you_mean(preset, names)}",
+            )
         p = self.resolution.preset(preset)
         res = self.resolution.model_copy(
             update={"spacing": p.spacing, "refinement": p.refinement, "loading": p.loading}
@@ -192,3 +236,6 @@ class Design(Model):
     def to_dict(self) -> dict:
         """Plain SI dict (TOML/JSON-ready) that :func:`design_from_dict` reads back."""
         return self.model_dump(mode="json", by_alias=True, exclude_none=True)
+
+
+_MISSING_HINT[(Design, "holes")] = ": give the [[holes]] one by one, or a [pattern]"
