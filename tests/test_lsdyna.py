@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from rockblast.cli.main import cli
 from rockblast.errors import InputError
 from rockblast.materials.library import get_material, load_library
-from rockblast.materials.lsdyna import factors, import_lsdyna, read_keyword_file
+from rockblast.materials.lsdyna import factors, import_cards, import_lsdyna, read_keyword_file
 
 # g-cm-µs: 1 Mbar = 1e11 Pa, 1 g/cm³ = 1000 kg/m³, 1 cm/µs = 1e4 m/s, 1/µs = 1e6 1/s
 EMULSION = [
@@ -162,3 +162,59 @@ def test_cli_import_writes_a_library(deck, tmp_path):
     assert lib.get("el_aljibe_emulsion").burn.D == pytest.approx(5448.0)
     res = CliRunner().invoke(cli, ["materials", "import", str(deck), "--units", "cgs"])
     assert res.exit_code == 2
+
+
+# A card rockblast does not read (Holmquist, Johnson & Cook 1993 concrete), a section card,
+# and a JWL that no explosive uses: each must be named, none dropped silently.
+JHC = [
+    ["*MAT_JOHNSON_HOLMQUIST_CONCRETE"],
+    ["9", "2.44", "0.1486", "0.79", "1.6", "0.007", "0.61", "0.0"],
+    ["*SECTION_SOLID"],
+    ["1", "0"],
+    ["*EOS_JWL"],
+    ["8", "5.242", "0.0768", "4.2", "1.1", "0.34", "0.07", "1.0"],
+]
+
+
+def test_skipped_cards_are_named(tmp_path):
+    p = tmp_path / "mixed.k"
+    p.write_text(_deck(ROCK + JHC, "comma"))
+    lines = p.read_text().splitlines()
+    with pytest.warns(UserWarning, match="MAT_JOHNSON_HOLMQUIST_CONCRETE 9") as rec:
+        mats = import_lsdyna(p, "g-cm-us")
+    assert [m.name for m in mats] == ["el_aljibe_rock"]
+    message = str(rec[0].message)
+    assert "*SECTION_SOLID" in message and "*EOS_JWL 8" in message
+    _, skipped = import_cards(p, "g-cm-us")
+    assert [(c["keyword"], c["id"]) for c in skipped] == [
+        ("MAT_JOHNSON_HOLMQUIST_CONCRETE", "9"),
+        ("SECTION_SOLID", "1"),
+        ("EOS_JWL", "8"),
+    ]
+    for c in skipped:  # the line named is the card's keyword line
+        assert lines[c["line"] - 1].startswith("*" + c["keyword"])
+
+
+def test_cli_import_names_skipped_cards(tmp_path):
+    p = tmp_path / "mixed.k"
+    p.write_text(_deck(ROCK + JHC, "fixed"))
+    out = tmp_path / "lib.toml"
+    res = CliRunner().invoke(
+        cli, ["materials", "import", str(p), "--units", "g-cm-us", "--output", str(out), "--json"]
+    )
+    assert res.exit_code == 0, res.output
+    body = json.loads(res.stdout)
+    assert [c["keyword"] for c in body["skipped"]] == [
+        "MAT_JOHNSON_HOLMQUIST_CONCRETE",
+        "SECTION_SOLID",
+        "EOS_JWL",
+    ]
+    assert "warning: skipped 3 card(s)" in res.stderr and "JOHNSON_HOLMQUIST" in res.stderr
+    assert "MAT_JOHNSON_HOLMQUIST_CONCRETE" in out.read_text()  # the file says so too
+    assert load_library([out]).get("el_aljibe_rock").density == pytest.approx(2714.0)
+    # only an unsupported card: refused, naming what was skipped
+    q = tmp_path / "jhc.k"
+    q.write_text(_deck(JHC[:2], "comma"))
+    res = CliRunner().invoke(cli, ["materials", "import", str(q), "--units", "g-cm-us", "--json"])
+    assert res.exit_code == 2
+    assert "MAT_JOHNSON_HOLMQUIST_CONCRETE" in json.loads(res.stdout)["errors"][0]["reason"]

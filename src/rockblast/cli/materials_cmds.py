@@ -123,13 +123,21 @@ def import_cmd(cards: str, units: str, output: str | None, as_json: bool) -> Non
         material_to_table,
         write_library_toml,
     )
-    from rockblast.materials.lsdyna import import_lsdyna
+    from rockblast.materials.lsdyna import import_cards, skipped_message
 
-    mats = import_lsdyna(cards, units)
+    mats, skipped = import_cards(cards, units)
     header = f"Imported by rockblast from {cards} (units {units}); values in SI."
+    if skipped:  # said on stderr, in the JSON and in the file: nothing is dropped silently
+        header += "\n" + skipped_message(skipped)
+        click.echo(f"warning: {skipped_message(skipped)}", err=True)
     if output:
         write_library_toml(mats, output, header)
-    result = {"materials": [material_to_dict(m) for m in mats], "units": units, "output": output}
+    result = {
+        "materials": [material_to_dict(m) for m in mats],
+        "units": units,
+        "output": output,
+        "skipped": skipped,
+    }
     if as_json:
         click.echo(dumps(result))
     elif output:

@@ -5,19 +5,26 @@ Reads *MAT_HIGH_EXPLOSIVE_BURN (MAT_008), *EOS_JWL (EOS_002), *MAT_RHT (MAT_272)
 in fixed 10-character fields or comma-separated free format, ``$`` comments, optional
 ``_TITLE`` lines; card layouts follow the LS-DYNA Keyword Manual, vol. II. Values are
 converted from a stated consistent unit system to SI. Long (20-character) format is not
-read. Other keywords are skipped.
+read. Other keywords are skipped, and named: :func:`import_cards` lists every skipped card
+(keyword, line, first field), :func:`import_lsdyna` warns about them.
 """
 
 from __future__ import annotations
 
-import math
 import re
-from dataclasses import dataclass, field
+import warnings
 from pathlib import Path
 
 from rockblast.errors import InputError
 from rockblast.materials.export import write_library_toml  # noqa: F401  (public API)
 from rockblast.materials.library import build_material
+from rockblast.materials.lsdyna_cards import (  # noqa: F401  (read_keyword_file: public API)
+    _IDS,
+    CARDS,
+    Block,
+    read_keyword_file,
+    scan_keyword_file,
+)
 
 # (mass, length, time) of each unit system in kg, m, s
 UNIT_SYSTEMS = {
@@ -28,35 +35,6 @@ UNIT_SYSTEMS = {
     "kg-mm-ms": (1.0, 1e-3, 1e-3),
 }
 
-_RHT_CARDS = [
-    ["MID", "RO", "SHEAR", "ONEMPA", "EPSF", "B0", "B1", "T1"],
-    ["A", "N", "FC", "FS*", "FT*", "Q0", "B", "T2"],
-    ["E0C", "E0T", "EC", "ET", "BETAC", "BETAT", "PTF"],
-    ["GC*", "GT*", "XI", "D1", "D2", "EPM", "AF", "NF"],
-    ["GAMMA", "A1", "A2", "A3", "PEL", "PCO", "NP", "ALPHA"],
-]
-CARDS = {
-    "MAT_HIGH_EXPLOSIVE_BURN": [["MID", "RO", "D", "PCJ", "BETA", "K", "G", "SIGY"]],
-    "EOS_JWL": [["EOSID", "A", "B", "R1", "R2", "OMEG", "E0", "V0"]],
-    "MAT_RHT": _RHT_CARDS,
-    "MAT_ELASTIC": [["MID", "RO", "E", "PR", "DA", "DB", "K"]],
-    "MAT_SOIL_AND_FOAM": [
-        ["MID", "RO", "G", "BULK", "A0", "A1", "A2", "PC"],
-        ["VCR", "REF", "LCID"],
-        [f"EPS{i}" for i in range(1, 9)],
-        ["EPS9", "EPS10"],
-        [f"P{i}" for i in range(1, 9)],
-        ["P9", "P10"],
-    ],
-    "PART": [["PID", "SECID", "MID", "EOSID", "HGID", "GRAV", "ADPOPT", "TMID"]],
-}
-ALIASES = {
-    "MAT_008": "MAT_HIGH_EXPLOSIVE_BURN",
-    "EOS_002": "EOS_JWL",
-    "MAT_272": "MAT_RHT",
-    "MAT_001": "MAT_ELASTIC",
-    "MAT_005": "MAT_SOIL_AND_FOAM",
-}
 _PRESSURE = {
     "PCJ",
     "K",
@@ -88,7 +66,6 @@ _DIMS = {
     "ET": "rate",
     "A0": "pressure2",
 }
-_IDS = {"MID", "EOSID", "PID", "SECID", "HGID", "TMID", "LCID"}
 
 
 def factors(units: str) -> dict[str, float]:
@@ -118,78 +95,6 @@ def _dimension(kind: str, name: str) -> str:
     if kind == "MAT_SOIL_AND_FOAM" and name == "A2":
         return "dimensionless"
     return _DIMS.get(name, "pressure" if name in _PRESSURE else "dimensionless")
-
-
-@dataclass
-class Block:
-    """One keyword block: its name (without options), title and fields by name."""
-
-    keyword: str
-    title: str = ""
-    fields: dict = field(default_factory=dict)
-    line: int = 0
-
-
-def _split(line: str) -> list[str | None]:
-    """Fields of one data line: comma-separated free format or 10-character columns."""
-    parts = line.split(",") if "," in line else [line[i : i + 10] for i in range(0, 80, 10)]
-    return [p.strip() or None for p in parts]
-
-
-def _number(text: str, where: str) -> float:
-    try:
-        x = float(re.sub(r"[dD]", "e", text))
-    except ValueError:
-        raise InputError(where, text, "not a number") from None
-    if not math.isfinite(x):  # "1e400" reads as inf, "nan" as nan
-        raise InputError(where, text, "must be a finite number")
-    return x
-
-
-def read_keyword_file(path) -> list[Block]:
-    """Blocks of the supported keywords in a keyword file (others are skipped)."""
-    path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
-    except FileNotFoundError:
-        raise InputError("cards", str(path), "file not found") from None
-    blocks: list[Block] = []
-    current, data = None, []
-
-    def close():
-        if current is not None:
-            blocks.append(_parse_block(current, data, path))
-
-    for no, raw in enumerate(lines, 1):
-        if raw.startswith("$"):
-            continue  # a blank line inside a block is a card of defaults, as in LS-DYNA
-        if raw.startswith("*"):
-            close()
-            current, data = (raw.strip().split()[0][1:].upper(), no), []
-        elif current is not None:
-            data.append((no, raw.rstrip()))
-    close()
-    return [b for b in blocks if b is not None]
-
-
-def _parse_block(head, data, path) -> Block | None:
-    name, line_no = head
-    title = name.endswith("_TITLE")
-    key = name.removesuffix("_TITLE")
-    key = ALIASES.get(key, key)
-    if key not in CARDS:
-        return None
-    block = Block(key, line=line_no)
-    if (title or key == "PART") and data:
-        block.title = data[0][1].strip()
-        data = data[1:]
-    for names, (no, text) in zip(CARDS[key], data, strict=False):
-        for fname, value in zip(names, _split(text), strict=False):
-            if value is None:
-                continue
-            where = f"{path.name}:{no}: *{key}.{fname}"
-            block.fields[fname] = value if fname in _IDS else _number(value, where)
-    return block
 
 
 def _si(block: Block, conv: dict, skip=()) -> dict:
@@ -315,21 +220,40 @@ def _entry(mat: Block, eos: Block | None, conv: dict, source: str, where: str) -
 
 
 def import_lsdyna(path, units: str, names: dict | None = None) -> list:
-    """Materials (validated) from an LS-DYNA keyword file in the unit system ``units``.
+    """Materials (validated) from an LS-DYNA keyword file in the unit system ``units``;
+    a UserWarning names the cards it skipped (:func:`import_cards` returns them).
 
     Names come from *PART headings (or ``mat_<MID>``); ``names`` maps MID -> name.
     """
+    mats, skipped = import_cards(path, units, names)
+    if skipped:
+        warnings.warn(skipped_message(skipped), UserWarning, stacklevel=2)
+    return mats
+
+
+def skipped_message(skipped: list[dict]) -> str:
+    shown = ", ".join(
+        f"*{c['keyword']}" + (f" {c['id']}" if c.get("id") else "") + f" (line {c['line']})"
+        for c in skipped
+    )
+    return f"skipped {len(skipped)} card(s) that rockblast does not read: {shown}"
+
+
+def import_cards(path, units: str, names: dict | None = None) -> tuple[list, list[dict]]:
+    """(materials, skipped cards) of a keyword file; see :func:`import_lsdyna` and
+    :func:`scan_keyword_file`. An *EOS card that no material uses is skipped too."""
     path = Path(path)
     conv = factors(units)
-    blocks = read_keyword_file(path)
+    blocks, skipped = scan_keyword_file(path)
     mats = {str(b.fields.get("MID")): b for b in blocks if b.keyword.startswith("MAT_")}
     eoss = {str(b.fields.get("EOSID")): b for b in blocks if b.keyword.startswith("EOS_")}
     parts = [b for b in blocks if b.keyword == "PART"]
     if not mats:
-        raise InputError("cards", str(path), "no supported *MAT_ keyword found")
+        shown = f" (skipped: {', '.join('*' + c['keyword'] for c in skipped)})" if skipped else ""
+        raise InputError("cards", str(path), f"no supported *MAT_ keyword found{shown}")
     links = {str(p.fields.get("MID")): p for p in parts}
     n_he = sum(m.keyword == "MAT_HIGH_EXPLOSIVE_BURN" for m in mats.values())
-    out = []
+    out, used = [], set()
     for mid, mat in mats.items():
         part = links.get(mid)
         eos = eoss.get(str(part.fields.get("EOSID"))) if part is not None else None
@@ -338,6 +262,8 @@ def import_lsdyna(path, units: str, names: dict | None = None) -> list:
         name = (names or {}).get(mid) or _slug(
             (part.title if part else "") or mat.title, f"mat_{mid}"
         )
+        if eos is not None and mat.keyword == "MAT_HIGH_EXPLOSIVE_BURN":
+            used.add(id(eos))
         linked = f" + *EOS_JWL {eos.fields.get('EOSID')}" if eos is not None else ""
         source = (
             f"LS-DYNA keyword file {path.name}: *{mat.keyword} MID {mid}{linked}, "
@@ -345,4 +271,8 @@ def import_lsdyna(path, units: str, names: dict | None = None) -> list:
         )
         where = f"{path.name}: *{mat.keyword} MID {mid}"
         out.append(build_material(name, _entry(mat, eos, conv, source, where), str(path)))
-    return out
+    for e in eoss.values():
+        if id(e) not in used:
+            skipped.append({"keyword": e.keyword, "line": e.line, "id": e.fields.get("EOSID")})
+    skipped.sort(key=lambda c: c["line"])
+    return out, skipped
