@@ -22,8 +22,18 @@ COMMAND_MODULES = [
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="rockblast")
-def cli() -> None:
+@click.option("-v", "--verbose", count=True, help="More messages on stderr (-vv: debugging).")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors on stderr; no progress bar.")
+@click.pass_context
+def cli(ctx: click.Context, verbose: int, quiet: bool) -> None:
     """rockblast: simulate rock blasting from a blast design."""
+    from rockblast.cli.runlog import verbosity
+
+    if quiet and verbose:
+        raise click.UsageError("-q and -v say opposite things")
+    level = -1 if quiet else verbose
+    ctx.obj = {"verbosity": level}
+    ctx.with_resource(verbosity(level))
 
 
 def _register_all() -> None:

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
 import click
 
 from rockblast.cli.common import emit, handle_errors, json_option
+from rockblast.cli.runlog import current_verbosity, run_log, set_threads, threads_option
 from rockblast.units import parse_quantity
+
+log = logging.getLogger("rockblast.cli.run")
 
 
 def _human(summary: dict) -> None:
@@ -58,10 +62,21 @@ def _human(summary: dict) -> None:
     "--overwrite", is_flag=True, help="Clear the run folder first if it holds a previous run."
 )
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
+@threads_option
 @json_option
 @handle_errors
 def run_cmd(
-    design, quick, preset, output, loading, end_time, resume, overwrite, no_progress, as_json
+    design,
+    quick,
+    preset,
+    output,
+    loading,
+    end_time,
+    resume,
+    overwrite,
+    no_progress,
+    threads,
+    as_json,
 ):
     """Run a blast DESIGN (TOML) and write results, plots and a report to a run folder.
 
@@ -69,7 +84,7 @@ def run_cmd(
     or --overwrite to clear a previous run's; --resume continues the folder's run."""
     from rockblast.blast import run_blast
     from rockblast.design import load_design
-    from rockblast.io.runfolder import claim_run_folder, run_identity
+    from rockblast.io.runfolder import RunFolder, claim_run_folder, run_identity
     from rockblast.run import RunInterrupted
 
     if quick and preset not in (None, "quick"):
@@ -81,22 +96,41 @@ def run_cmd(
     if preset is not None:
         d.at_resolution(preset)  # validates the preset name before anything is written
     t_end = parse_quantity(end_time, "time", "--end-time") if end_time is not None else None
+    n_threads = set_threads(threads)
     out = Path(output) if output else default_folder(d.name, preset)
+    quiet = current_verbosity() < 0
+    settings = {
+        "design": str(Path(design).resolve()),
+        "name": d.name,
+        "preset": preset or "default",
+        "loading": loading or "design",
+        "end_time_s": t_end,
+        "resume": resume,
+        "threads": n_threads,
+    }
     with claim_run_folder(
         out, run_identity(d, preset, loading), resume=resume, overwrite=overwrite
     ):
         if resume:
             _check_resumable(out, d, preset, t_end)
         try:
-            summary = run_blast(
-                d,
-                preset=preset,
-                output=out,
-                loading=loading,
-                end_time=t_end,
-                resume=resume,
-                progress=not no_progress and not as_json,
-            )
+            with run_log(RunFolder(out), settings, echo_warnings=not quiet):
+                log.info(
+                    "running %s (preset %s) on %d thread(s) into %s",
+                    d.name,
+                    settings["preset"],
+                    n_threads,
+                    out,
+                )
+                summary = run_blast(
+                    d,
+                    preset=preset,
+                    output=out,
+                    loading=loading,
+                    end_time=t_end,
+                    resume=resume,
+                    progress=not no_progress and not as_json and not quiet,
+                )
         except RunInterrupted as exc:
             click.echo(
                 f"interrupted at t = {exc.time:.6e} s (step {exc.step}); checkpoint "
@@ -112,6 +146,7 @@ def run_cmd(
                 err=True,
             )
             sys.exit(130)
+    log.info("wrote %s (run.log: settings, versions, warnings)", out)
     summary["output_dir"] = str(out)
     emit(summary, as_json, _human)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 from rockblast.cli.common import emit, handle_errors, json_option, output_option
+from rockblast.cli.runlog import set_threads, threads_option
 from rockblast.errors import InputError
 
 
@@ -166,14 +167,16 @@ def _human_calibration(r: dict) -> None:
 @click.option(
     "--max-runs", type=int, default=30, show_default=True, help="Largest number of blasts to run."
 )
+@threads_option
 @json_option
 @handle_errors
-def calibrate_cmd(design, measurements, params, preset, output, max_runs, as_json):
+def calibrate_cmd(design, measurements, params, preset, output, max_runs, threads, as_json):
     """Fit parameters of DESIGN to measured face velocities and response times
     (a calibration: the fitted values hold for this case, they are not a prediction)."""
     from rockblast.study.calibrate import calibrate
 
     parameters = [_bounds(p) for p in params]
+    set_threads(threads)  # the blasts run in this process, one after another
     out = Path(output or f"calibration_{Path(design).stem}")
     result = calibrate(
         design, measurements, parameters, preset=preset, output=out, max_runs=max_runs

@@ -107,6 +107,14 @@ class RunFolder:
         tmp.replace(p)  # atomic: a crash never leaves a truncated summary
         return p
 
+    def log(self, line: str) -> Path:
+        """Append one time-stamped line to the folder's ``run.log`` (settings, versions,
+        warnings of a run: cli/runlog.py)."""
+        p = self.file("run.log")
+        with p.open("a", encoding="utf-8") as f:
+            f.write(f"{_utc()} {line}\n")
+        return p
+
     def write_summary(self, summary: dict) -> Path:
         return self.write_json("summary.json", summary)
 
