@@ -15,7 +15,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from rockblast.errors import InputError
+from rockblast.errors import InputError, did_you_mean
 from rockblast.materials.bonded import BondedParticleParams
 from rockblast.materials.burn import ProgrammedBurn
 from rockblast.materials.material import Material
@@ -223,12 +223,11 @@ class Library:
 
     def _check(self, name: str) -> None:
         if name not in self._entries:
-            close = difflib.get_close_matches(name, self.names(), n=5, cutoff=0.5)
-            hint = f"; close matches: {', '.join(close)}" if close else ""
             raise InputError(
                 "material",
                 name,
-                f"not in the material library{hint} (`rockblast materials` lists them)",
+                "not in the material library (`rockblast materials` lists them)"
+                + did_you_mean(name, self.names()),
             )
 
     def get(self, name: str) -> Material:
