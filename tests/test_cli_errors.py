@@ -129,3 +129,25 @@ def test_rockblast_imports_dask_only_inside_functions():
             elif isinstance(node, ast.ImportFrom):
                 names = [node.module or ""]
             assert not any(n.split(".")[0] in ("dask", "distributed") for n in names), path
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["check", "no_such.toml", "--json"], "DESIGN"),
+        (["check", "--json"], "DESIGN"),
+        (["check", str(ROOT / "examples" / "minimal.toml"), "--bogus", "--json"], "--bogus"),
+        (["run", str(ROOT / "examples" / "minimal.toml"), "--threads", "x", "--json"], "--threads"),
+    ],
+)
+def test_usage_errors_with_json_are_json(tmp_path, monkeypatch, args, field):
+    """Errors click finds before the command runs (a missing file, an unknown option) are
+    the one JSON object too, with exit status 2; without --json click's own message."""
+    monkeypatch.chdir(tmp_path)
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 2
+    (e,) = json.loads(res.stdout)["errors"]
+    assert e["field"] == field and e["reason"]
+    res = CliRunner().invoke(cli, [a for a in args if a != "--json"])
+    assert res.exit_code == 2 and res.stdout == "" and "Error:" in res.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -20,7 +20,35 @@ COMMAND_MODULES = [
 ]
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Group(click.Group):
+    """With ``--json`` on the command line, a usage error (a missing file, a bad option) is
+    the one JSON object on stdout too, with exit status 2 (cli/common.py)."""
+
+    def invoke(self, ctx: click.Context):
+        raw = [*getattr(ctx, "_protected_args", []), *ctx.args]  # invoke() empties them
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            if "--json" not in raw:
+                raise
+            from rockblast.cli.common import EXIT_INPUT, error_object
+            from rockblast.errors import InputError
+            from rockblast.io.runfolder import dumps
+
+            param = getattr(exc, "param", None)
+            if param is not None:
+                field = (
+                    param.opts[0]
+                    if param.param_type_name == "option"
+                    else param.human_readable_name
+                )
+            else:
+                field = getattr(exc, "option_name", None) or "usage"
+            click.echo(dumps(error_object([InputError(field, None, exc.format_message())])))
+            ctx.exit(EXIT_INPUT)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="rockblast")
 @click.option("-v", "--verbose", count=True, help="More messages on stderr (-vv: debugging).")
 @click.option("-q", "--quiet", is_flag=True, help="Only errors on stderr; no progress bar.")
