@@ -134,7 +134,7 @@ def test_rockblast_imports_dask_only_inside_functions():
 @pytest.mark.parametrize(
     ("args", "field"),
     [
-        (["check", "no_such.toml", "--json"], "DESIGN"),
+        (["sweep", "no_such.toml", "--delay", "1ms", "--json"], "DESIGN"),
         (["check", "--json"], "DESIGN"),
         (["check", str(ROOT / "examples" / "minimal.toml"), "--bogus", "--json"], "--bogus"),
         (["run", str(ROOT / "examples" / "minimal.toml"), "--threads", "x", "--json"], "--threads"),
