@@ -127,3 +127,11 @@ def test_template_errors_are_named_once_under_pattern_hole():
     errs = _errors(raw)
     assert [e.field for e in errs] == ["pattern", "pattern"]
     assert "(hole R4)" in errs[0].reason and "(hole R5)" in errs[1].reason
+
+
+def test_pattern_errors_come_with_the_other_sections_errors():
+    raw = _with_pattern(burden="-3 m", spacing="3.5 m", first_collar=["-5.116 m", "12 m"])
+    raw["bench"]["height"] = "12 mx"
+    raw["run"]["end_tme"] = "1 s"
+    fields = {e.field for e in _errors(raw)}
+    assert fields == {"pattern.burden", "bench.height", "run.end_tme"}

@@ -64,7 +64,12 @@ class Design(Model):
             return data
         if data.get("pattern") is None:
             return data
-        out = expand(data, _dimension(data.get("dimension", 2)))
+        try:
+            out = expand(data, _dimension(data.get("dimension", 2)))
+        except (InputError, InputErrors) as exc:
+            # the other sections do not depend on the pattern: their errors come too
+            errs = exc.errors if isinstance(exc, InputErrors) else [exc]
+            raise InputErrors(errs + _section_errors(data)) from None
         return {**out, "pattern": data["pattern"]}
 
     @model_validator(mode="after")
@@ -239,3 +244,20 @@ class Design(Model):
 
 
 _MISSING_HINT[(Design, "holes")] = ": give the [[holes]] one by one, or a [pattern]"
+
+
+def _section_errors(data: dict) -> list[InputError]:
+    """Errors of the design's table sections (bench, rock, run, ...) validated on their own."""
+    out: list[InputError] = []
+    for name, info in Design.model_fields.items():
+        model = info.annotation
+        if not (isinstance(model, type) and issubclass(model, Model)) or name == "pattern":
+            continue
+        if not isinstance(data.get(name), dict):
+            continue
+        try:
+            model.model_validate(data[name])
+        except (InputError, InputErrors) as exc:
+            for e in exc.errors if isinstance(exc, InputErrors) else [exc]:
+                out.append(InputError(f"{name}.{e.field}" if e.field else name, e.value, e.reason))
+    return out
