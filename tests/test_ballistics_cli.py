@@ -111,7 +111,8 @@ def test_flyrock_bad_input_exit_2_and_no_files(tmp_path, args):
     out_dir = tmp_path / "run"
     res = run(["flyrock", *args, "--output", str(out_dir), "--json"])
     assert res.exit_code == 2, res.output
-    assert "error" in res.stderr and res.stdout == ""
+    # with --json the error is the one JSON object on stdout (issue 16)
+    assert json.loads(res.stdout)["errors"] and res.stderr == ""
     assert not out_dir.exists()
 
 
@@ -186,8 +187,10 @@ def test_fit_track_bad_input(tmp_path):
         missing,
         run(["fit-track", str(bad_cols), "--output", str(out_dir)]),
         run(["fit-track", str(few), "--output", str(out_dir)]),
-        run(["fit-track", str(text), "--output", str(out_dir), "--json"]),
     ):
         assert res.exit_code == 2, res.output
         assert "error" in res.stderr and res.stdout == ""
+    res = run(["fit-track", str(text), "--output", str(out_dir), "--json"])
+    assert res.exit_code == 2, res.output
+    assert json.loads(res.stdout)["errors"] and res.stderr == ""  # one JSON object (issue 16)
     assert not out_dir.exists()

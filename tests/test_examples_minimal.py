@@ -15,7 +15,6 @@ the row's charge here, would throw it at several times the bound). Below: a face
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import pytest
@@ -31,9 +30,7 @@ MINIMAL = Path(__file__).resolve().parents[1] / "examples" / "minimal.toml"
 @pytest.fixture(scope="module")
 def minimal(tmp_path_factory):
     out = tmp_path_factory.mktemp("minimal")
-    t0 = time.perf_counter()
-    summary = run_blast(load_design(MINIMAL), preset="quick", output=out)
-    return summary, time.perf_counter() - t0
+    return run_blast(load_design(MINIMAL), preset="quick", output=out), out
 
 
 def test_minimal_is_minimal():
@@ -60,9 +57,9 @@ def test_minimal_face_velocity_within_energy_bound(minimal):
     assert all(0.0 < x < v_max for x in v), (v, v_max)
 
 
-def test_minimal_quick_run_is_quick(minimal):
-    summary, wall = minimal
-    # The JIT cache is warm after the first test run; the run itself (summary's wall) is
-    # under a minute on one core at this resolution (~30 s measured on a shared 2-core box).
-    assert summary["preset"] == "quick" and summary["particles"] < 5000
-    assert summary["wall_s"] < 120.0, summary["wall_s"]
+def test_minimal_quick_run_is_small(minimal):
+    """The cost of the quick run is its particles times its steps (the wall time depends on
+    the machine: about 30 s on one core of a shared 2-core machine, with a warm JIT cache)."""
+    summary, _ = minimal
+    assert summary["preset"] == "quick"
+    assert summary["particles"] < 5_000 and summary["steps"] < 3_000, summary
