@@ -27,9 +27,10 @@ def _packaged() -> dict:
 
 def test_packaged_examples_equal_the_repository_ones():
     packaged = _packaged()
-    assert set(packaged) == set(REPO) and "minimal" in packaged
+    fix = "copy examples/*.toml to src/rockblast/examples/ (the packaged copies)"
+    assert set(packaged) == set(REPO) and "minimal" in packaged, fix
     for name, path in REPO.items():  # a copy, not a link: the same bytes
-        assert packaged[name].read_bytes() == path.read_bytes(), name
+        assert packaged[name].read_bytes() == path.read_bytes(), f"{name}: {fix}"
         assert not path.is_symlink()
 
 
