@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rockblast.io.csv import read_history_csv, write_history_csv
-from rockblast.io.hdf5 import SnapshotWriter, list_snapshots, read_snapshot
+from rockblast.io.hdf5 import SnapshotWriter, StorageOptions, list_snapshots, read_snapshot
 from rockblast.io.xdmf import write_xdmf
 from rockblast.run import run
 from test_run_loop import GravityToy
@@ -141,9 +141,19 @@ def test_history_csv_round_trip_is_exact(tmp_path):
     assert read_history_csv(tmp_path / "e.csv")[1].shape == (0, 2)
 
 
-def test_vtk_xdmf_reader_opens_the_run(tmp_path):
-    """ParaView's legacy "XDMF Reader" (VTK's vtkXdmfReader) reads every snapshot. VTK is
-    in the test extras (pyproject.toml), so this runs on every test run, never skips."""
+@pytest.mark.parametrize(
+    "n, storage",
+    [
+        (9, None),  # the default: too small to compress
+        (400, StorageOptions(compress=True)),  # gzip + shuffle datasets
+        (400, StorageOptions(precision="float32", compress=True)),
+        (400, StorageOptions(precision="float32", compress=False)),
+    ],
+)
+def test_vtk_xdmf_reader_opens_the_run(tmp_path, n, storage):
+    """ParaView's legacy "XDMF Reader" (VTK's vtkXdmfReader) reads every snapshot, also
+    compressed and in single precision. VTK is in the test extras (pyproject.toml), so
+    this runs on every test run, never skips."""
     try:
         import vtkmodules.vtkIOXdmf2 as xdmf2
     except ImportError:
@@ -151,7 +161,12 @@ def test_vtk_xdmf_reader_opens_the_run(tmp_path):
     from vtkmodules.util.numpy_support import vtk_to_numpy
     from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as Pipe
 
-    res = run(GravityToy(n=9), 0.3, 0.1, tmp_path, progress=False)
+    res = run(GravityToy(n=n), 0.3, 0.1, tmp_path, progress=False, storage=storage)
+    if storage is not None:
+        with h5py.File(res.snapshots) as f:
+            ds = f["snapshots/000001/x"]
+            assert ds.compression == ("gzip" if storage.compress else None)
+            assert ds.dtype == np.dtype(storage.precision)
     reader = xdmf2.vtkXdmfReader()
     reader.SetFileName(str(res.xdmf))
     reader.UpdateInformation()
@@ -162,7 +177,7 @@ def test_vtk_xdmf_reader_opens_the_run(tmp_path):
         out = reader.GetOutputDataObject(0)
         snap = read_snapshot(res.snapshots, i)
         pts = vtk_to_numpy(out.GetPoints().GetData())
-        assert np.array_equal(pts[:, :2], snap["x"]) and out.GetNumberOfCells() == 9
+        assert np.array_equal(pts[:, :2], snap["x"]) and out.GetNumberOfCells() == n
         pd = out.GetPointData()
         assert pd.GetVectors().GetName() == "v"
         assert np.array_equal(vtk_to_numpy(pd.GetArray("v"))[:, :2], snap["v"])

@@ -43,7 +43,7 @@ ALLOWED = {
     "cli": BASE
     | {"design", "materials", "ballistics", "empirical", "io", "run", "blast", "study", "report"},
     "__main__": {"cli"},
-    "__init__": set(),
+    "__init__": {"io"},  # rockblast.open_run (io.results), imported lazily
 }
 
 

@@ -191,7 +191,9 @@ def run_blast(
     """
     from rockblast.assembly import build_case
     from rockblast.design import load_design
+    from rockblast.io.hdf5 import StorageOptions
     from rockblast.run import run
+    from rockblast.simulation.energy import EnergyRecorder
 
     t_start = time.perf_counter()
     if isinstance(design, str | Path):
@@ -218,6 +220,8 @@ def run_blast(
         command="run",
         inputs={"design": d.to_dict(), "preset": preset, "options": opts},
     )
+    out = d.run.output  # [run.output]: fields, precision, compression (docs/output.md)
+    energy = EnergyRecorder(stepped)
     res = run(
         stepped,
         t_sph,
@@ -228,6 +232,9 @@ def run_blast(
         progress=progress,
         resume=resume,
         checkpoint_interval=d.run.checkpoint_interval,
+        output_fields=out.selected(),
+        storage=StorageOptions(precision=out.precision, compress=out.compression),
+        energy=energy,
     )
     summary: dict = {
         "case": design.name,
@@ -241,6 +248,7 @@ def run_blast(
         "far_field": _far_field_summary(sim, res),
         "materials": case.describe().get("materials", {}),
         "face": _face_results(design, case, monitors),
+        "energy": energy.final(),  # the balance at hand-off (energy.csv: over time)
     }
     summary.update(_fragments_and_flight(design, solver, case, folder.path, x0))
     profiles = _face_profiles(d, case, folder.path)

@@ -16,6 +16,7 @@ COMMAND_MODULES = [
     "rockblast.cli.material_test_cmds",
     "rockblast.cli.run_cmds",
     "rockblast.cli.study_cmds",
+    "rockblast.cli.export_cmds",
 ]
 
 

@@ -218,6 +218,58 @@ class FarField(Model):
         return float(own if own is not None else self.thickness)
 
 
+# Per-particle snapshot fields (the SPH solver's fields(); io/fields.py gives their units,
+# tests/test_output_design.py keeps the lists equal). The first seven are always written:
+# the analysis (face profiles, fragments) and the report (maps, animation) read them.
+SNAPSHOT_FIELDS = (
+    "x",
+    "v",
+    "id",
+    "material",
+    "mass",
+    "rho",
+    "damage",
+    "p",
+    "stress",
+    "e",
+    "S",
+    "eps_p",
+    "burn",
+    "c",
+    "h",
+)
+REQUIRED_FIELDS = SNAPSHOT_FIELDS[:7]
+
+
+class OutputControl(Model):
+    """``[run.output]``: what the snapshots hold. ``fields``: the per-particle fields to
+    write besides the always-written :data:`REQUIRED_FIELDS` (default: all of
+    :data:`SNAPSHOT_FIELDS`); ``interval``: the snapshot interval (the same as
+    ``run.output_interval``, which may be given instead); ``precision``: "float64" or
+    "float32" for the floating-point fields (halves the files; checkpoints stay float64);
+    ``compression``: gzip + shuffle, lossless (default on)."""
+
+    fields: list[str] | None = None
+    interval: PositiveTime | None = None
+    precision: Literal["float64", "float32"] = "float64"
+    compression: bool = True
+
+    @model_validator(mode="after")
+    def _known(self) -> OutputControl:
+        for name in self.fields or ():
+            if name not in SNAPSHOT_FIELDS:
+                raise InputError(
+                    "fields", name, f"unknown snapshot field; known: {', '.join(SNAPSHOT_FIELDS)}"
+                )
+        return self
+
+    def selected(self) -> tuple[str, ...] | None:
+        """Fields to write, required ones first (None: every field of the solver)."""
+        if self.fields is None:
+            return None
+        return REQUIRED_FIELDS + tuple(f for f in self.fields if f not in REQUIRED_FIELDS)
+
+
 class RunControl(Model):
     """Simulated time span and output schedule. ``end_time``: the time span of the blast
     that is followed (SPH phase and then ballistic flight, which always runs on to landing);
@@ -231,7 +283,8 @@ class RunControl(Model):
     are not flown."""
 
     end_time: PositiveTime
-    output_interval: PositiveTime
+    output_interval: PositiveTime | None = None  # or output.interval (one of them is needed)
+    output: OutputControl = OutputControl()
     checkpoint_interval: PositiveTime | None = None
     monitor_interval: PositiveTime | None = None
     handoff_time: PositiveTime | None = None
@@ -240,6 +293,19 @@ class RunControl(Model):
 
     @model_validator(mode="after")
     def _order(self) -> RunControl:
+        given = [v for v in (self.output_interval, self.output.interval) if v is not None]
+        if not given:
+            raise InputError(
+                "output_interval", None, "give run.output_interval (or output.interval)"
+            )
+        if len(given) == 2 and given[0] != given[1]:
+            raise InputError(
+                "output.interval",
+                self.output.interval,
+                f"differs from run.output_interval ({self.output_interval:g} s): give one",
+            )
+        # completing the frozen model in its own validator (as Design does for holes)
+        self.__dict__["output_interval"] = given[0]
         if self.output_interval > self.end_time:
             raise InputError(
                 "output_interval",

@@ -9,7 +9,12 @@ Snapshot layout (one file, ``snapshots.h5``)::
                       stress      (N, 6) Voigt order xx, yy, zz, xy, yz, zx
 
 A padded dataset carries the attribute ``dim`` (components before padding); use
-:func:`read_snapshot` to get the solver's own shapes back.
+:func:`read_snapshot` to get the solver's own shapes back. Every dataset carries ``units``
+(:mod:`rockblast.io.fields`); the file carries ``material_names`` (material id → name) and
+``precision``. Snapshot and mesh datasets of more than :data:`COMPRESS_MIN` values are
+stored gzip-compressed with the shuffle filter (lossless, transparent to any HDF5 reader,
+ParaView included); ``precision="float32"`` stores floating-point fields in single
+precision (checkpoints never: they stay float64, byte for byte).
 
 State trees (checkpoints, monitor histories) are nested dicts of arrays and scalars; each
 leaf is a dataset with an ``rb_kind`` attribute so that :func:`read_tree` returns the very
@@ -24,9 +29,54 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from rockblast.errors import InputError
+from rockblast.io.fields import FLIGHT_UNITS, field_unit
+
 SNAPSHOTS = "snapshots"
 MESHES = "meshes"
 NODE_FIELDS = ("x", "v", "acc", "mass")  # per node in a system's fields(); the rest per cell
+PRECISIONS = ("float64", "float32")
+COMPRESS_MIN = 256  # smaller datasets are stored plain (a chunk's overhead is not worth it)
+GZIP_LEVEL = 4  # measured on quick-run snapshots: within 1 % of level 9's size, 1/4 its time
+
+
+@dataclass(frozen=True)
+class StorageOptions:
+    """How snapshot and mesh datasets are stored: ``precision`` of floating-point fields
+    ("float64" or "float32"), gzip + shuffle ``compress``ion, and the ``material_names`` by
+    id that the file records beside the ``material`` field."""
+
+    precision: str = "float64"
+    compress: bool = True
+    material_names: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.precision not in PRECISIONS:
+            raise InputError("precision", self.precision, f"must be one of {list(PRECISIONS)}")
+
+    def dataset_kwargs(self, data: np.ndarray) -> dict:
+        if not self.compress or data.size < COMPRESS_MIN:
+            return {}
+        return {"compression": "gzip", "compression_opts": GZIP_LEVEL, "shuffle": True}
+
+    def convert(self, data: np.ndarray) -> np.ndarray:
+        if self.precision == "float32" and data.dtype.kind == "f":
+            return data.astype(np.float32)
+        return data
+
+    def file_attrs(self, f: h5py.File) -> None:
+        f.attrs["precision"] = self.precision
+        f.attrs["material_names"] = np.array(self.material_names, dtype=h5py.string_dtype())
+
+
+def _create(g: h5py.Group, key: str, data: np.ndarray, opts: StorageOptions, dim: int):
+    """One field's dataset, converted, compressed and labelled with its unit."""
+    data = opts.convert(data)
+    ds = g.create_dataset(key, data=data, **opts.dataset_kwargs(data))
+    ds.attrs["units"] = field_unit(key, dim)
+    if key == "material" and opts.material_names:
+        ds.attrs["material_names"] = np.array(opts.material_names, dtype=h5py.string_dtype())
+    return ds
 
 
 def snapshot_name(index: int) -> str:
@@ -99,12 +149,14 @@ class SnapshotWriter:
     it re-reads on File → Reload.
     """
 
-    def __init__(self, path: str | Path, fresh: bool = True):
+    def __init__(self, path: str | Path, fresh: bool = True, options: StorageOptions | None = None):
         self.path = Path(path)
+        self.options = options or StorageOptions()
         if fresh or not self.path.exists():
             with h5py.File(self.path, "w", locking=False) as f:
                 f.create_group(SNAPSHOTS)
                 f.attrs["format"] = "rockblast-snapshots-1"
+                self.options.file_attrs(f)
 
     def write(
         self,
@@ -133,10 +185,10 @@ class SnapshotWriter:
             g.attrs["fields"] = " ".join(fields)  # HDF5 lists members by name; keep our order
             for key, value in fields.items():
                 data = _as_storable(key, value, n, dim)
-                ds = g.create_dataset(key, data=data)
+                ds = _create(g, key, data, self.options, dim)
                 if data.ndim == 2 and np.asarray(value).ndim == 2:
                     ds.attrs["dim"] = int(np.asarray(value).shape[1])
-                info.datasets[key] = DatasetInfo(tuple(data.shape), str(data.dtype))
+                info.datasets[key] = DatasetInfo(tuple(ds.shape), str(ds.dtype))
             f.flush()
         return info
 
@@ -153,31 +205,39 @@ class SnapshotWriter:
 
 
 def write_mesh_snapshot(
-    path: str | Path, index: int, name: str, fields: dict[str, np.ndarray]
+    path: str | Path,
+    index: int,
+    name: str,
+    fields: dict[str, np.ndarray],
+    options: StorageOptions | None = None,
 ) -> MeshInfo:
     """Append one element system's fields (``conn``, nodal ``x`` …, cell fields) to the
     mesh file (created if missing), replacing an older snapshot of that index."""
     path = Path(path)
+    opts = options or StorageOptions()
     conn = np.asarray(fields["conn"], dtype=np.int64)
     x = np.asarray(fields["x"])
     nn, ne = x.shape[0], conn.shape[0]
     dim = x.shape[1]
     info = MeshInfo(name, index, nn, ne, conn.shape[1])
     with h5py.File(path, "a", locking=False) as f:
+        if "format" not in f.attrs:
+            f.attrs["format"] = "rockblast-meshes-1"
+            opts.file_attrs(f)
         g = f.require_group(MESHES).require_group(name)
         key = snapshot_name(index)
         if key in g:
             del g[key]
         g = g.create_group(key)
-        g.create_dataset("conn", data=conn)
+        _create(g, "conn", conn, opts, dim)
         for k, v in fields.items():
             if k == "conn":
                 continue
             node = k in NODE_FIELDS
             data = _as_storable(k, v, nn if node else ne, dim)
-            ds = g.create_dataset(k, data=data)
+            ds = _create(g, k, data, opts, dim)
             ds.attrs["center"] = "node" if node else "cell"
-            (info.node if node else info.cell)[k] = DatasetInfo(tuple(data.shape), str(data.dtype))
+            (info.node if node else info.cell)[k] = DatasetInfo(tuple(ds.shape), str(ds.dtype))
     return info
 
 
@@ -334,11 +394,25 @@ def read_tree(group: h5py.Group) -> dict:
     return out
 
 
-def write_tree_file(path: str | Path, data: dict, attrs: dict | None = None) -> None:
+def write_tree_file(
+    path: str | Path, data: dict, attrs: dict | None = None, units: dict | None = None
+) -> None:
+    """:func:`write_tree` into a new file; ``units`` (top-level key → unit) become each
+    dataset's ``units`` attribute."""
     with h5py.File(path, "w") as f:
         for k, v in (attrs or {}).items():
             f.attrs[k] = v
         write_tree(f, data)
+        for key, unit in (units or {}).items():  # a key may be a path: "probe/history"
+            if key in f:
+                if not isinstance(unit, str):  # one unit per column
+                    unit = np.array([str(u) for u in unit], dtype=h5py.string_dtype())
+                f[key].attrs["units"] = unit
+
+
+def write_flight_file(path: str | Path, data: dict) -> None:
+    """``flight.h5``: the hand-off and flight arrays with their units (io.fields)."""
+    write_tree_file(path, data, attrs={"format": "rockblast-flight-1"}, units=FLIGHT_UNITS)
 
 
 def read_tree_file(path: str | Path) -> dict:

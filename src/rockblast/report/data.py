@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from rockblast.io.csv import read_history_csv
-from rockblast.io.hdf5 import read_tree_file, write_tree_file
+from rockblast.io.hdf5 import read_tree_file, write_flight_file
 
 FLIGHT = "flight.h5"
 MONITORS = "monitors.csv"
@@ -111,7 +111,7 @@ def save_flight(
         # mass can be traced back to the SPH particles
         data["fragment_label"] = np.asarray(fragments.label, np.int64)
     path = Path(folder) / FLIGHT
-    write_tree_file(path, data, attrs={"format": "rockblast-flight-1"})
+    write_flight_file(path, data)  # with each dataset's units
     return path
 
 

@@ -22,7 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from rockblast.errors import InputError, InstabilityError
+from rockblast.io.hdf5 import StorageOptions
 from rockblast.io.runfolder import RunFolder, folder_lock, make_folder
+from rockblast.run.checkpoint import CheckpointError
 from rockblast.run.diagnostics import write_instability
 from rockblast.run.monitors import Monitor, Sample
 from rockblast.run.outputs import RunOutputs
@@ -169,8 +171,10 @@ class _Runner:
         monitors,
         on_output,
         checkpoint_interval=None,
+        energy=None,
     ):
         self.solver, self.end_time, self.interval = solver, end_time, interval
+        self.energy = energy  # e.g. simulation.energy.EnergyRecorder (None: not recorded)
         self.out, self.monitors, self.on_output = out, monitors, on_output
         self.ckpt_interval = checkpoint_interval
         self.t0 = float(solver.time)
@@ -187,6 +191,7 @@ class _Runner:
             "end_time": self.end_time,
             "output_times": np.asarray(self.output_times, dtype=np.float64),
             "monitors": {m.name: m.get_state() for m in self.monitors},
+            **({"energy": self.energy.get_state()} if self.energy is not None else {}),
         }
 
     def _output(self, sample: Sample, requested: float) -> None:
@@ -195,6 +200,9 @@ class _Runner:
         meshes = s.mesh_fields() if hasattr(s, "mesh_fields") else None
         index = self.out.snapshot(sample.fields, s.time, s.step_count, requested, meshes)
         self.output_times.append(float(s.time))
+        if self.energy is not None:
+            self.energy.record(s)
+            self.out.write_energy(self.energy.columns, self.energy.table())
         if self.on_output is not None:
             self.on_output(index, s.time, sample.fields)
 
@@ -207,6 +215,8 @@ class _Runner:
         self.out.clear()
         self.out.open(fresh=True, count=0)
         s.check()
+        if self.energy is not None:
+            self.energy.start(s)
         sample = Sample(s.fields())
         for m in self.monitors:
             m.start(sample)
@@ -226,7 +236,15 @@ class _Runner:
             )
         self.t0 = float(loop["t0"])
         self.output_times = [float(t) for t in np.atleast_1d(loop["output_times"])]
+        if self.energy is not None:
+            if "energy" not in loop:
+                raise CheckpointError(
+                    self.out.ckpt, "its loop state has no energy record (an older run)"
+                )
+            self.energy.set_state(loop["energy"])
         self.out.open(fresh=False, count=len(self.output_times))
+        if self.energy is not None:
+            self.out.write_energy(self.energy.columns, self.energy.table())
         self.out.retire_instability()
         return t
 
@@ -268,6 +286,8 @@ class _Runner:
             )
         dt, hit = choose_dt(target - t, self.dt_stable)
         self.last_dt = dt
+        if self.energy is not None:
+            self.energy.before_step(s, dt)
         s.step(dt)
         if abs(s.time - (t + dt)) > 1e-9 * dt + 8 * np.spacing(t + dt):
             raise RuntimeError(
@@ -280,6 +300,8 @@ class _Runner:
             except AttributeError:
                 pass
         s.check()
+        if self.energy is not None:
+            self.energy.after_step(s, dt)
         sample = None
         if hit:
             sample = Sample(s.fields())
@@ -308,6 +330,8 @@ def run(
     output_fields: Sequence[str] | None = None,
     progress_stream=None,
     checkpoint_interval: float | None = None,
+    storage: StorageOptions | None = None,
+    energy=None,
 ) -> RunResult:
     """Advance ``solver`` to ``end_time``, writing snapshots every ``output_interval`` (they
     land exactly on ``t0 + k·interval`` and on ``end_time``), sampling ``monitors``,
@@ -326,7 +350,10 @@ def run(
     :class:`InstabilityError` re-raised. ``max_steps`` caps the steps of this call (a
     checkpoint is written, ``completed=False``). ``on_output(index, time, fields)`` is
     called after each snapshot is written; ``output_fields`` limits the snapshot fields
-    (``x`` is always written).
+    (``x`` is always written); ``storage`` sets their precision and compression
+    (:class:`rockblast.io.hdf5.StorageOptions`; checkpoints stay float64 whatever it says).
+    ``energy``: a recorder (``rockblast.simulation.energy.EnergyRecorder``) whose balance is
+    integrated every step, written to ``energy.csv`` at every output and checkpointed.
     """
     wall0 = _time.perf_counter()
     end_time, output_interval, checkpoint_every_s, checkpoint_interval = _check_args(
@@ -346,9 +373,16 @@ def run(
         raise InputError("resume", str(folder.path), "no such run folder to resume")
     make_folder(folder.path, "folder")
     with folder_lock(folder.path, "folder"):
-        out = RunOutputs(folder, monitors, output_fields)
+        out = RunOutputs(folder, monitors, output_fields, storage, _material_names(solver))
         r = _Runner(
-            solver, end_time, output_interval, out, monitors, on_output, checkpoint_interval
+            solver,
+            end_time,
+            output_interval,
+            out,
+            monitors,
+            on_output,
+            checkpoint_interval,
+            energy,
         )
         resumed_from, steps_taken = None, 0
         try:
@@ -390,6 +424,18 @@ def run(
         monitors_h5=out.monitors_h5(),
         resumed_from_s=resumed_from,
     )
+
+
+def _material_names(solver) -> dict:
+    """Material names by id of the particles (the first system) and of each element
+    system, for the snapshot files ({} for a solver without a material table)."""
+    systems = list(getattr(solver, "systems", [solver]))
+    out = {}
+    for k, s in enumerate(systems):
+        names = getattr(getattr(s, "table", None), "names", None)
+        if names is not None:
+            out["" if k == 0 else getattr(s, "name", str(k))] = tuple(str(n) for n in names)
+    return out
 
 
 def _advance(

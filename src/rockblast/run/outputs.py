@@ -1,19 +1,23 @@
 """Everything a run writes into its folder: snapshots + XDMF, monitor files, checkpoints.
 
 Run-folder layout (see docs/output.md): ``snapshots.h5`` + ``snapshots.xdmf``,
-``monitors/<name>.csv`` + ``monitors.h5``, ``checkpoint.h5``, ``instability.json``.
+``meshes.h5``, ``monitors/<name>.csv`` + ``monitors.h5``, ``energy.csv``,
+``checkpoint.h5``, ``instability.json``.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from rockblast.errors import InputError
 from rockblast.io.csv import write_history_csv
+from rockblast.io.fields import column_unit
 from rockblast.io.hdf5 import (
     SnapshotWriter,
+    StorageOptions,
     list_meshes,
     truncate_meshes,
     write_mesh_snapshot,
@@ -38,13 +42,27 @@ SNAPSHOTS_XDMF = "snapshots.xdmf"
 MONITORS_H5 = "monitors.h5"
 MESHES_H5 = "meshes.h5"  # element systems' snapshots (an FEM far field), beside the particles
 MONITOR_DIR = "monitors"
+ENERGY_CSV = "energy.csv"
 
 
 class RunOutputs:
-    """Snapshots + XDMF, monitor files and checkpoints of one run folder."""
+    """Snapshots + XDMF, monitor files, the energy record and checkpoints of one run folder.
 
-    def __init__(self, folder: RunFolder, monitors: list[Monitor], output_fields):
+    ``storage``: precision and compression of the snapshot and mesh files;
+    ``material_names``: names by material id, ``""`` → the particles', system name → an
+    element system's (recorded beside the ``material`` datasets)."""
+
+    def __init__(
+        self,
+        folder: RunFolder,
+        monitors: list[Monitor],
+        output_fields,
+        storage: StorageOptions | None = None,
+        material_names: dict | None = None,
+    ):
         self.folder, self.monitors, self.output_fields = folder, monitors, output_fields
+        self.storage = storage or StorageOptions()
+        self.material_names = material_names or {}
         self.h5 = folder.file(SNAPSHOTS_H5)
         self.mesh_h5 = folder.file(MESHES_H5)
         self.xdmf = folder.file(SNAPSHOTS_XDMF)
@@ -54,7 +72,10 @@ class RunOutputs:
         self.last_ckpt: dict | None = None
 
     def open(self, fresh: bool, count: int) -> None:
-        self.writer = SnapshotWriter(self.h5, fresh=fresh)
+        names = self.material_names.get("", self.storage.material_names)
+        self.writer = SnapshotWriter(
+            self.h5, fresh=fresh, options=replace(self.storage, material_names=names)
+        )
         if fresh:
             self.mesh_h5.unlink(missing_ok=True)
         else:
@@ -80,12 +101,21 @@ class RunOutputs:
         index = len(self.infos)
         info = self.writer.write(index, time, step, fields, requested)
         info.meshes = [
-            write_mesh_snapshot(self.mesh_h5, index, name, mf)
+            write_mesh_snapshot(self.mesh_h5, index, name, mf, self._mesh_storage(name))
             for name, mf in (meshes or {}).items()
         ]
         self.infos.append(info)
         self._xdmf()
         return index
+
+    def _mesh_storage(self, name: str) -> StorageOptions:
+        names = self.material_names.get(name, ())
+        return replace(self.storage, material_names=names)
+
+    def write_energy(self, columns, rows: np.ndarray) -> Path:
+        """``energy.csv``: the energy balance at every output so far (rewritten whole, so a
+        resume that dropped later outputs drops their rows too)."""
+        return write_history_csv(self.folder.path / ENERGY_CSV, list(columns), rows)
 
     def flush_monitors(self) -> dict[str, Path]:
         if not self.monitors:
@@ -98,10 +128,13 @@ class RunOutputs:
             tree[m.name] = {
                 "history": m.history(),
                 "columns": np.array(m.header(), dtype=str),
+                "units": np.array([column_unit(c) for c in m.header()], dtype=str),
                 "every": m.every,
             }
+        units = {f"{name}/history": list(t["units"]) for name, t in tree.items()}
+        units.update({f"{name}/every": "1" for name in tree})
         tmp = self.folder.path / (MONITORS_H5 + ".tmp")
-        write_tree_file(tmp, tree, attrs={"format": "rockblast-monitors-1"})
+        write_tree_file(tmp, tree, attrs={"format": "rockblast-monitors-1"}, units=units)
         tmp.replace(self.folder.path / MONITORS_H5)
         return paths
 
@@ -125,6 +158,7 @@ class RunOutputs:
             "previous_" + INSTABILITY,
             MONITORS_H5,
             MONITORS_H5 + ".tmp",
+            ENERGY_CSV,
         ):
             (self.folder.path / stale).unlink(missing_ok=True)
         self.mesh_h5.unlink(missing_ok=True)

@@ -1,0 +1,237 @@
+"""The energy balance of a run, recorded while it runs (issue 16).
+
+For every system of the solver (a lone SPH solver, or a :class:`Simulation` of SPH and
+FEM systems) the recorder adds up, at each output:
+
+* kinetic  E_K = Σ ½ m |v|² (SPH ghosts excluded: their mass is the FEM's),
+* internal E_I = Σ m e (SPH: e holds the elastic, compression, plastic and viscous heat
+  and the explosive's unreleased chemical energy; FEM: element mass × e),
+* potential E_G = −Σ m g·x (gravity), FEM hourglass work E_HG,
+* of which (already inside E_I): plastic dissipation Σ m w_p (the strength model's
+  dissipated specific energy, which in RHT/JH-2 includes the damage-softened flow; damage
+  itself stores no energy and is not separated) and the artificial viscosity and
+  artificial stress heating ∫ Σ m (ė_av + ė_as) dt;
+
+and integrates per step the work of what enters or leaves through the boundaries:
+
+* explosive work of borehole-pressure loads W_L = ∫ Σ p A n·v dt over the wall faces
+  (trapezoidal rule with the end-of-step forces and velocities; the same forces the
+  leapfrog applies),
+* Lysmer–Kuhlemeyer dashpots (Lysmer & Kuhlemeyer 1969, J. Eng. Mech. Div. ASCE 95,
+  859–877): SPH E_B = ∫ Σ ρ A (c_p v_n² + c_s |v_t|²) dt, FEM as its dashpots record,
+* FEM external work W_X.
+
+Balance (Belytschko, Liu & Moran 2000, §6.2.5, the energy check of explicit codes):
+error = (E_K + E_I + E_G + E_HG)(t) + E_B(t) − (E_K + E_I + E_G + E_HG)(0) − W_L − W_X.
+The explosive's chemical energy E_chem = Σ m e at t = 0 over JWL particles (explicit
+charges) is inside E_I(0); the input energy E_in = E_chem + W_L + W_X is the scale of the
+relative error. Energies are J, per unit thickness (J/m) in 2D.
+
+The recorder never changes the solver (the load pressures are evaluated, not advanced),
+and its integrals are part of the checkpoint's loop state, so a resumed run records the
+very same balance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rockblast.materials.layout import EOS_JWL
+from rockblast.sph.state import FIXED, GHOST, VISCOUS
+from rockblast.sph.table import SHEAR
+
+COLUMNS = (
+    "time_s",
+    "step",
+    "kinetic_J",
+    "internal_J",
+    "potential_J",
+    "hourglass_J",
+    "plastic_J",
+    "artificial_J",
+    "explosive_chemical_J",
+    "explosive_work_J",
+    "external_work_J",
+    "boundary_J",
+    "input_J",
+    "total_J",
+    "error_J",
+)
+_ACC = ("artificial", "load_work", "boundary_sph", "load_power", "boundary_power")
+
+
+def _is_sph(system) -> bool:
+    return hasattr(system, "state") and hasattr(system.state, "de_av")
+
+
+def _free_mass(st) -> np.ndarray:
+    return np.where((st.flags & GHOST) != 0, 0.0, st.mass)
+
+
+def _rows(st, ids) -> np.ndarray:
+    inv = np.empty(int(st.id.max()) + 1, np.int64)
+    inv[st.id] = np.arange(st.n)
+    return inv[ids]
+
+
+def load_power(system, time: float) -> float:
+    """Σ p A n·v over the wall faces of every borehole load (W, W/m in 2D)."""
+    st = system.state
+    total = 0.0
+    for load in getattr(system, "loads", ()):
+        if not hasattr(load, "pressure"):
+            continue
+        rows = _rows(st, load.particle)
+        p = load.pressure(time, st.x[rows])
+        vn = np.einsum("ij,ij->i", st.v[rows], load.normal)
+        total += float(np.sum(p * load.area * vn))
+    return total
+
+
+def dashpot_power(system) -> float:
+    """Power absorbed by the SPH viscous boundary, Σ ρ A (c_p v_n² + c_s |v_t|²) with
+    c_p² = c² + (4/3)G(1 − D)/ρ, c_s² = G(1 − D)/ρ (the dashpots of sph.boundaries)."""
+    st = system.state
+    on = np.nonzero(((st.flags & VISCOUS) != 0) & ((st.flags & FIXED) == 0))[0]
+    if on.size == 0:
+        return 0.0
+    g = system.table.props[st.mat[on], SHEAR] * (1.0 - st.damage[on])
+    rho, c = st.rho[on], st.c[on]
+    cp = np.sqrt(c * c + 4.0 / 3.0 * g / rho)
+    cs = np.sqrt(g / rho)
+    v, n = st.v[on], st.bnormal[on]
+    vn = np.einsum("ij,ij->i", v, n)
+    vt2 = np.maximum(np.einsum("ij,ij->i", v, v) - vn * vn, 0.0)
+    return float(np.sum(rho * st.barea[on] * (cp * vn * vn + cs * vt2)))
+
+
+class EnergyRecorder:
+    """Per-step integrals and per-output rows of the energy balance (module docstring)."""
+
+    columns = COLUMNS
+
+    def __init__(self, solver):
+        self.systems = list(getattr(solver, "systems", [solver]))
+        self.sph = [s for s in self.systems if _is_sph(s)]
+        self.fem = [s for s in self.systems if hasattr(s, "e_hg")]
+        self.acc = dict.fromkeys(_ACC, 0.0)
+        self.e0 = {"mechanical": 0.0, "chemical": 0.0}
+        self.rows: list[list[float]] = []
+        self._pending_as = 0.0
+
+    # --- per step ---------------------------------------------------------------------
+    def start(self, solver) -> None:
+        """At the start of a fresh run: the reference energies and the initial powers."""
+        self.acc = dict.fromkeys(_ACC, 0.0)
+        self.rows = []
+        self.e0 = {"mechanical": self._mechanical(), "chemical": self._chemical()}
+        self.acc["load_power"] = self._load_power(solver.time)
+        self.acc["boundary_power"] = sum(dashpot_power(s) for s in self.sph)
+
+    def before_step(self, solver, dt: float) -> None:
+        # the artificial-stress heating the coming step uses was set by the last force pass
+        self._pending_as = sum(float(np.sum(_free_mass(s.state) * s.state.de_as)) for s in self.sph)
+
+    def after_step(self, solver, dt: float) -> None:
+        a = self.acc
+        av = sum(float(np.sum(_free_mass(s.state) * s.state.de_av)) for s in self.sph)
+        a["artificial"] += dt * (av + self._pending_as)
+        p_load = self._load_power(solver.time)
+        p_bound = sum(dashpot_power(s) for s in self.sph)
+        a["load_work"] += 0.5 * dt * (a["load_power"] + p_load)
+        a["boundary_sph"] += 0.5 * dt * (a["boundary_power"] + p_bound)
+        a["load_power"], a["boundary_power"] = p_load, p_bound
+
+    # --- per output -------------------------------------------------------------------
+    def record(self, solver) -> dict:
+        """Append the balance at the solver's time; returns it as {column: value}."""
+        parts = self._parts()
+        ext = sum(float(s.energies()["external"]) for s in self.fem)
+        bound = self.acc["boundary_sph"] + sum(float(s.energies()["absorbed"]) for s in self.fem)
+        total = parts["kinetic"] + parts["internal"] + parts["potential"] + parts["hourglass"]
+        inputs = self.e0["chemical"] + self.acc["load_work"] + ext
+        error = total + bound - self.e0["mechanical"] - self.acc["load_work"] - ext
+        row = [
+            float(solver.time),
+            float(solver.step_count),
+            parts["kinetic"],
+            parts["internal"],
+            parts["potential"],
+            parts["hourglass"],
+            parts["plastic"],
+            self.acc["artificial"],
+            self.e0["chemical"],
+            self.acc["load_work"],
+            ext,
+            bound,
+            inputs,
+            total,
+            error,
+        ]
+        self.rows.append(row)
+        return dict(zip(COLUMNS, row, strict=True))
+
+    def table(self) -> np.ndarray:
+        return np.asarray(self.rows, float).reshape(-1, len(COLUMNS))
+
+    def final(self) -> dict:
+        """The last row with the relative error |error| / E_ref (summary.json), E_ref =
+        |E(0)| + |W_L| + |W_X| (the energy the run started with plus what entered)."""
+        if not self.rows:
+            return {}
+        out = dict(zip(COLUMNS, self.rows[-1], strict=True))
+        out["step"] = int(out["step"])
+        ref = abs(self.e0["mechanical"]) + abs(out["explosive_work_J"])
+        ref += abs(out["external_work_J"])
+        out["reference_J"] = ref
+        out["relative_error"] = abs(out["error_J"]) / ref if ref > 0 else 0.0
+        return out
+
+    # --- checkpoint -------------------------------------------------------------------
+    def get_state(self) -> dict:
+        return {
+            **{k: float(v) for k, v in self.acc.items()},
+            "e0_mechanical": float(self.e0["mechanical"]),
+            "e0_chemical": float(self.e0["chemical"]),
+            "rows": self.table(),
+        }
+
+    def set_state(self, state: dict) -> None:
+        self.acc = {k: float(state[k]) for k in _ACC}
+        self.e0 = {
+            "mechanical": float(state["e0_mechanical"]),
+            "chemical": float(state["e0_chemical"]),
+        }
+        self.rows = [list(map(float, r)) for r in np.atleast_2d(state["rows"]) if len(r)]
+
+    # --- pieces -----------------------------------------------------------------------
+    def _load_power(self, time: float) -> float:
+        return sum(load_power(s, time) for s in self.sph)
+
+    def _parts(self) -> dict:
+        out = dict.fromkeys(("kinetic", "internal", "potential", "hourglass", "plastic"), 0.0)
+        for s in self.sph:
+            e = s.energies()
+            out["kinetic"] += e["kinetic"]
+            out["internal"] += e["internal"]
+            out["potential"] += e["potential"]
+            out["plastic"] += float(np.sum(_free_mass(s.state) * s.state.w_plastic))
+        for s in self.fem:
+            e = s.energies()
+            out["kinetic"] += e["kinetic"]
+            out["internal"] += e["internal"]
+            out["hourglass"] += e["hourglass"]
+            out["plastic"] += e["plastic"]
+        return out
+
+    def _mechanical(self) -> float:
+        p = self._parts()
+        return p["kinetic"] + p["internal"] + p["potential"] + p["hourglass"]
+
+    def _chemical(self) -> float:
+        total = 0.0
+        for s in self.sph:
+            st = s.state
+            jwl = s.table.eos_id[st.mat] == EOS_JWL
+            total += float(np.sum((_free_mass(st) * st.e)[jwl]))
+        return total
