@@ -34,8 +34,9 @@ _CELL = {4: "quad", 8: "hexahedron"}
 
 
 def _points(x: np.ndarray) -> np.ndarray:
-    x = np.asarray(x, float).reshape(len(x), -1)
-    out = np.zeros((len(x), 3))
+    """(N, dim) → (N, 3), zeros beyond the dimension, in the array's own precision."""
+    x = np.asarray(x).reshape(len(x), -1)
+    out = np.zeros((len(x), 3), dtype=x.dtype)
     out[:, : x.shape[1]] = x
     return out
 

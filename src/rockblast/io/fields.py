@@ -38,6 +38,7 @@ MESH_FIELDS: dict[str, tuple[str, str, str]] = {
     "alive": ("1", "1", "1: element present, 0: eroded"),
     "conn": ("1", "1", "element node indices"),
 }
+# flight.h5 follows a 2D section's fragments (positions (n, 2)): masses per unit thickness
 FLIGHT_UNITS: dict[str, str] = {
     "t_handoff": "s",
     "start": "m",
@@ -46,7 +47,7 @@ FLIGHT_UNITS: dict[str, str] = {
     "time_of_flight": "s",
     "landed": "1",
     "end": "m",
-    "mass": "kg",
+    "mass": "kg/m",
     "size": "m",
     "pile_x": "m",
     "pile_height": "m",
@@ -55,7 +56,7 @@ FLIGHT_UNITS: dict[str, str] = {
     "roof": "m",
     "index": "1",
     "fragment_size": "m",
-    "fragment_mass": "kg",
+    "fragment_mass": "kg/m",
     "fragment_label": "1",
 }
 # suffixes of monitor and energy column names (docs/output.md, Monitors) -> unit

@@ -64,8 +64,11 @@ def _names(attr) -> tuple[str, ...]:
 
 
 def _group_record(g: h5py.Group, dim: int) -> Record:
+    """A snapshot group's datasets in the order written (its ``fields`` attribute)."""
     arrays, units = {}, {}
-    for key, ds in g.items():
+    order = _str(g.attrs.get("fields", "")).split()
+    for key in order + sorted(k for k in g if k not in order):
+        ds = g[key]
         data = ds[()]
         if "dim" in ds.attrs:
             data = data[:, : int(ds.attrs["dim"])]

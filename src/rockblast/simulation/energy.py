@@ -14,11 +14,12 @@ FEM systems) the recorder adds up, at each output:
 
 and integrates per step the work of what enters or leaves through the boundaries:
 
-* explosive work of borehole-pressure loads W_L = ∫ Σ p A n·v dt over the wall faces
-  (trapezoidal rule with the end-of-step forces and velocities; the same forces the
-  leapfrog applies),
+* explosive work of borehole-pressure loads W_L = ∫ Σ p A n·v dt over the wall faces,
 * Lysmer–Kuhlemeyer dashpots (Lysmer & Kuhlemeyer 1969, J. Eng. Mech. Div. ASCE 95,
   859–877): SPH E_B = ∫ Σ ρ A (c_p v_n² + c_s |v_t|²) dt, FEM as its dashpots record,
+
+each step's share taken as the leapfrog does it, ½dt (Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹)
+(:func:`step_work`), with the very forces the solver applied;
 * FEM external work W_X.
 
 Balance (Belytschko, Liu & Moran 2000, §6.2.5, the energy check of explicit codes):
@@ -57,7 +58,7 @@ COLUMNS = (
     "total_J",
     "error_J",
 )
-_ACC = ("artificial", "load_work", "boundary_sph", "load_power", "boundary_power")
+_ACC = ("artificial", "load_work", "boundary_sph")
 
 
 def _is_sph(system) -> bool:
@@ -74,35 +75,32 @@ def _rows(st, ids) -> np.ndarray:
     return inv[ids]
 
 
-def load_power(system, time: float) -> float:
-    """Σ p A n·v over the wall faces of every borehole load (W, W/m in 2D)."""
-    st = system.state
-    total = 0.0
-    for load in getattr(system, "loads", ()):
-        if not hasattr(load, "pressure"):
-            continue
-        rows = _rows(st, load.particle)
-        p = load.pressure(time, st.x[rows])
-        vn = np.einsum("ij,ij->i", st.v[rows], load.normal)
-        total += float(np.sum(p * load.area * vn))
-    return total
+def load_force(load, st, time: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of a borehole load's wall particles and the force p A n on each (N, N/m in
+    2D), as the load's ``apply`` pushes them (evaluated, the venting not advanced)."""
+    rows = _rows(st, load.particle)
+    return rows, (load.pressure(time, st.x[rows]) * load.area)[:, None] * load.normal
 
 
-def dashpot_power(system) -> float:
-    """Power absorbed by the SPH viscous boundary, Σ ρ A (c_p v_n² + c_s |v_t|²) with
-    c_p² = c² + (4/3)G(1 − D)/ρ, c_s² = G(1 − D)/ρ (the dashpots of sph.boundaries)."""
+def dashpot_force(system, rows, v) -> np.ndarray:
+    """Lysmer–Kuhlemeyer dashpot force on particles ``rows`` moving at ``v``:
+    F = −ρA (c_p v_n n + c_s v_t), c_p² = c² + (4/3)G(1 − D)/ρ, c_s² = G(1 − D)/ρ (the
+    force of sph.boundaries.viscous_forces times the mass)."""
     st = system.state
-    on = np.nonzero(((st.flags & VISCOUS) != 0) & ((st.flags & FIXED) == 0))[0]
-    if on.size == 0:
-        return 0.0
-    g = system.table.props[st.mat[on], SHEAR] * (1.0 - st.damage[on])
-    rho, c = st.rho[on], st.c[on]
+    g = system.table.props[st.mat[rows], SHEAR] * (1.0 - st.damage[rows])
+    rho, c = st.rho[rows], st.c[rows]
     cp = np.sqrt(c * c + 4.0 / 3.0 * g / rho)
     cs = np.sqrt(g / rho)
-    v, n = st.v[on], st.bnormal[on]
-    vn = np.einsum("ij,ij->i", v, n)
-    vt2 = np.maximum(np.einsum("ij,ij->i", v, v) - vn * vn, 0.0)
-    return float(np.sum(rho * st.barea[on] * (cp * vn * vn + cs * vt2)))
+    n = st.bnormal[rows]
+    vn = np.einsum("ij,ij->i", v, n)[:, None] * n
+    return -(rho * st.barea[rows])[:, None] * (cp[:, None] * vn + cs[:, None] * (v - vn))
+
+
+def step_work(f0, v0, f1, v1, dt: float) -> float:
+    """Work of a force over one leapfrog step, ½dt (F⁰ + F¹)·½(v⁰ + v¹): the share of
+    the step's exact kinetic-energy change ½m(v¹² − v⁰²) = ½dt (a⁰ + a¹)·½(v⁰ + v¹)·m
+    (kick–drift–kick) that this force does."""
+    return float(0.25 * dt * np.sum((f0 + f1) * (v0 + v1)))
 
 
 class EnergyRecorder:
@@ -117,30 +115,60 @@ class EnergyRecorder:
         self.acc = dict.fromkeys(_ACC, 0.0)
         self.e0 = {"mechanical": 0.0, "chemical": 0.0}
         self.rows: list[list[float]] = []
+        self.prev: dict[str, np.ndarray] = {}  # forces and velocities of the last step
         self._pending_as = 0.0
+        # the dashpots' particles by stable id (their flags are set at build)
+        self._dash = [
+            np.sort(s.state.id[((s.state.flags & VISCOUS) != 0) & ((s.state.flags & FIXED) == 0)])
+            for s in self.sph
+        ]
+
+    def _loads(self, k):
+        return [
+            (j, ld)
+            for j, ld in enumerate(getattr(self.sph[k], "loads", ()))
+            if hasattr(ld, "pressure")
+        ]
 
     # --- per step ---------------------------------------------------------------------
     def start(self, solver) -> None:
-        """At the start of a fresh run: the reference energies and the initial powers."""
+        """At the start of a fresh run: the reference energies and the initial forces."""
         self.acc = dict.fromkeys(_ACC, 0.0)
         self.rows = []
         self.e0 = {"mechanical": self._mechanical(), "chemical": self._chemical()}
-        self.acc["load_power"] = self._load_power(solver.time)
-        self.acc["boundary_power"] = sum(dashpot_power(s) for s in self.sph)
+        self.prev = {}
+        for k, s in enumerate(self.sph):
+            st = s.state
+            for j, load in self._loads(k):
+                rows, f = load_force(load, st, solver.time)
+                self.prev[f"{k}_load{j}_f"], self.prev[f"{k}_load{j}_v"] = f, st.v[rows].copy()
+            rows = _rows(st, self._dash[k])
+            v = st.v[rows].copy()  # the first force pass pushed with the initial velocity
+            self.prev[f"{k}_dash_f"], self.prev[f"{k}_dash_v"] = dashpot_force(s, rows, v), v
 
     def before_step(self, solver, dt: float) -> None:
         # the artificial-stress heating the coming step uses was set by the last force pass
         self._pending_as = sum(float(np.sum(_free_mass(s.state) * s.state.de_as)) for s in self.sph)
 
     def after_step(self, solver, dt: float) -> None:
-        a = self.acc
+        a, prev = self.acc, self.prev
         av = sum(float(np.sum(_free_mass(s.state) * s.state.de_av)) for s in self.sph)
         a["artificial"] += dt * (av + self._pending_as)
-        p_load = self._load_power(solver.time)
-        p_bound = sum(dashpot_power(s) for s in self.sph)
-        a["load_work"] += 0.5 * dt * (a["load_power"] + p_load)
-        a["boundary_sph"] += 0.5 * dt * (a["boundary_power"] + p_bound)
-        a["load_power"], a["boundary_power"] = p_load, p_bound
+        for k, s in enumerate(self.sph):
+            st = s.state
+            for j, load in self._loads(k):
+                key = f"{k}_load{j}"
+                rows, f = load_force(load, st, solver.time)
+                v = st.v[rows].copy()
+                a["load_work"] += step_work(prev[key + "_f"], prev[key + "_v"], f, v, dt)
+                prev[key + "_f"], prev[key + "_v"] = f, v
+            rows = _rows(st, self._dash[k])
+            v = st.v[rows].copy()
+            # the force pass saw the mid-step velocity v½ = v − ½dt a (before the last kick)
+            f = dashpot_force(s, rows, v - 0.5 * dt * st.acc[rows])
+            key = f"{k}_dash"
+            a["boundary_sph"] -= step_work(prev[key + "_f"], prev[key + "_v"], f, v, dt)
+            prev[key + "_f"], prev[key + "_v"] = f, v
 
     # --- per output -------------------------------------------------------------------
     def record(self, solver) -> dict:
@@ -194,10 +222,12 @@ class EnergyRecorder:
             "e0_mechanical": float(self.e0["mechanical"]),
             "e0_chemical": float(self.e0["chemical"]),
             "rows": self.table(),
+            "prev": {k: v.copy() for k, v in self.prev.items()},
         }
 
     def set_state(self, state: dict) -> None:
         self.acc = {k: float(state[k]) for k in _ACC}
+        self.prev = {k: np.array(v, float) for k, v in state["prev"].items()}
         self.e0 = {
             "mechanical": float(state["e0_mechanical"]),
             "chemical": float(state["e0_chemical"]),
@@ -205,9 +235,6 @@ class EnergyRecorder:
         self.rows = [list(map(float, r)) for r in np.atleast_2d(state["rows"]) if len(r)]
 
     # --- pieces -----------------------------------------------------------------------
-    def _load_power(self, time: float) -> float:
-        return sum(load_power(s, time) for s in self.sph)
-
     def _parts(self) -> dict:
         out = dict.fromkeys(("kinetic", "internal", "potential", "hourglass", "plastic"), 0.0)
         for s in self.sph:
