@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from rockblast import open_run
+from rockblast.analysis.energy import reference_energy
 from rockblast.fem import FEMConfig, FEMSystem, box_quad
 from rockblast.io.csv import read_history_csv
 from rockblast.run import run
@@ -66,6 +67,7 @@ def test_closed_elastic_block_conserves_its_energy(block):
     assert np.array_equal(d["error_J"], d["total_J"] - e0)
     fin = rec.final()
     assert fin["relative_error"] == pytest.approx(abs(d["error_J"][-1]) / e0)
+    assert fin["reference_J"] == reference_energy(d) == e0  # all kinetic at the start
     assert fin["explosive_work_J"] == fin["boundary_J"] == 0.0
 
 
@@ -81,6 +83,7 @@ def test_pulse_cavity_balance_closes_with_load_work_and_dashpots(tmp_path):
     scale = np.max(np.abs(d["explosive_work_J"]))
     assert scale > 1e3 and d["boundary_J"][-1] > 0.1 * d["explosive_work_J"][-1]
     assert np.max(np.abs(d["error_J"])) < 2.5e-3 * scale
+    assert rec.final()["reference_J"] == reference_energy(d) == d["explosive_work_J"][-1]
     assert abs(d["error_J"][-1]) < 1e-3 * d["explosive_work_J"][-1]
     assert np.all(np.diff(d["boundary_J"]) >= 0.0)  # dashpots only absorb
 

@@ -18,7 +18,7 @@ ALLOWED = {
     "io": BASE,
     "sph": BASE | {"materials"},
     "fem": BASE | {"materials", "sph"},  # the material table lives in sph/table.py
-    "simulation": BASE | {"sph", "fem"},
+    "simulation": BASE | {"materials", "sph", "fem"},
     "run": BASE | {"io"},
     "assembly": BASE | {"design", "materials", "empirical", "sph", "fem", "simulation"},
     "analysis": BASE | {"ballistics", "empirical", "materials"},

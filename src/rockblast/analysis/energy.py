@@ -86,3 +86,16 @@ def energy_partition(
     for name in ("kinetic", "strain", "internal", "dissipated"):
         out[f"{name}_fraction"] = out[f"{name}_J"] / total if total else float("nan")
     return out
+
+
+def reference_energy(table) -> float:
+    """E_ref = |E_K + E_I + E_HG|(0) + |W_L| + |W_X|(end) of a recorded energy ``table``
+    ({column: array} as in ``energy.csv``, docs/output.md): the energy a run started with
+    (the potential energy left out: its datum is arbitrary) plus what entered; the scale
+    of the balance's relative error (the same as simulation.energy.EnergyRecorder.final)."""
+    first = [float(np.asarray(table[c], float)[0]) for c in ("kinetic_J", "internal_J")]
+    start = sum(first) + float(np.asarray(table["hourglass_J"], float)[0])
+    ends = [
+        abs(float(np.asarray(table[c], float)[-1])) for c in ("explosive_work_J", "external_work_J")
+    ]
+    return abs(start) + sum(ends)

@@ -19,6 +19,7 @@ import numpy as np
 from rockblast.analysis.face import compare, fit_velocity_height
 from rockblast.report import figures as fg
 from rockblast.report.data import load_flight, pile_from, read_clusters
+from rockblast.report.energy_plot import plot_energy_file
 from rockblast.report.references import FaceReference, references_for
 
 FIGURES = (
@@ -30,6 +31,7 @@ FIGURES = (
     "distribution",
     "trajectories",
     "pile",
+    "energy",
     "animation",
 )
 #: A rockblast face cluster matches a reference row when their heights differ by less (m).
@@ -397,6 +399,7 @@ def write_report(
     )
     figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p))
     figure("pile", "Muck-pile profile", lambda p: _pile(summary, folder, flight, p))
+    figure("energy", "Energy balance over time", lambda p: plot_energy_file(folder, p, name))
     figure(
         "animation", "Animation of the blast", lambda p: _animation(folder, flight, p), "blast.gif"
     )

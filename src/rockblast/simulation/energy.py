@@ -103,6 +103,16 @@ def step_work(f0, v0, f1, v1, dt: float) -> float:
     return float(0.25 * dt * np.sum((f0 + f1) * (v0 + v1)))
 
 
+def reference_energy(table: np.ndarray) -> float:
+    """E_ref = |E_K + E_I + E_HG|(0) + |W_L| + |W_X| at the end of an energy ``table``
+    (rows as :data:`COLUMNS`): the energy the run started with (the potential energy left
+    out: its datum is arbitrary) plus what entered; the scale of the relative error."""
+    c = {name: j for j, name in enumerate(COLUMNS)}
+    first, last = table[0], table[-1]
+    start = first[c["kinetic_J"]] + first[c["internal_J"]] + first[c["hourglass_J"]]
+    return float(abs(start) + abs(last[c["explosive_work_J"]]) + abs(last[c["external_work_J"]]))
+
+
 class EnergyRecorder:
     """Per-step integrals and per-output rows of the energy balance (module docstring)."""
 
@@ -203,14 +213,13 @@ class EnergyRecorder:
         return np.asarray(self.rows, float).reshape(-1, len(COLUMNS))
 
     def final(self) -> dict:
-        """The last row with the relative error |error| / E_ref (summary.json), E_ref =
-        |E(0)| + |W_L| + |W_X| (the energy the run started with plus what entered)."""
+        """The last row with ``reference_J`` and ``relative_error`` = |error| / E_ref
+        (summary.json): :func:`reference_energy`."""
         if not self.rows:
             return {}
         out = dict(zip(COLUMNS, self.rows[-1], strict=True))
         out["step"] = int(out["step"])
-        ref = abs(self.e0["mechanical"]) + abs(out["explosive_work_J"])
-        ref += abs(out["external_work_J"])
+        ref = reference_energy(self.table())
         out["reference_J"] = ref
         out["relative_error"] = abs(out["error_J"]) / ref if ref > 0 else 0.0
         return out
