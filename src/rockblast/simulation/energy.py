@@ -184,7 +184,7 @@ class EnergyRecorder:
     def record(self, solver) -> dict:
         """Append the balance at the solver's time; returns it as {column: value}."""
         parts = self._parts()
-        ext = sum(float(s.energies()["external"]) for s in self.fem)
+        ext = float(sum(float(s.energies()["external"]) for s in self.fem))
         bound = self.acc["boundary_sph"] + sum(float(s.energies()["absorbed"]) for s in self.fem)
         total = parts["kinetic"] + parts["internal"] + parts["potential"] + parts["hourglass"]
         inputs = self.e0["chemical"] + self.acc["load_work"] + ext
