@@ -27,14 +27,8 @@ import numpy as np
 from rockblast.errors import InputError
 from rockblast.io.csv import read_history_csv
 from rockblast.io.fields import column_unit, field_unit
-from rockblast.io.hdf5 import (
-    MESHES,
-    SNAPSHOTS,
-    SnapshotInfo,
-    list_snapshots,
-    read_tree,
-    snapshot_name,
-)
+from rockblast.io.hdf5 import MESHES, SNAPSHOTS, SnapshotInfo, list_snapshots, snapshot_name
+from rockblast.io.tree import read_tree
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from rockblast.io.runfolder import RunFolder, folder_lock, make_folder
 from rockblast.run.checkpoint import CheckpointError
 from rockblast.run.diagnostics import write_instability
 from rockblast.run.monitors import Monitor, Sample
-from rockblast.run.outputs import RunOutputs
+from rockblast.run.outputs import RunOutputs, material_names
 from rockblast.run.progress import Progress
 from rockblast.units import parse_quantity
 
@@ -373,7 +373,7 @@ def run(
         raise InputError("resume", str(folder.path), "no such run folder to resume")
     make_folder(folder.path, "folder")
     with folder_lock(folder.path, "folder"):
-        out = RunOutputs(folder, monitors, output_fields, storage, _material_names(solver))
+        out = RunOutputs(folder, monitors, output_fields, storage, material_names(solver))
         r = _Runner(
             solver,
             end_time,
@@ -424,18 +424,6 @@ def run(
         monitors_h5=out.monitors_h5(),
         resumed_from_s=resumed_from,
     )
-
-
-def _material_names(solver) -> dict:
-    """Material names by id of the particles (the first system) and of each element
-    system, for the snapshot files ({} for a solver without a material table)."""
-    systems = list(getattr(solver, "systems", [solver]))
-    out = {}
-    for k, s in enumerate(systems):
-        names = getattr(getattr(s, "table", None), "names", None)
-        if names is not None:
-            out["" if k == 0 else getattr(s, "name", str(k))] = tuple(str(n) for n in names)
-    return out
 
 
 def _advance(

@@ -214,3 +214,15 @@ class RunOutputs:
         diag = self.folder.path / INSTABILITY
         if diag.exists():
             diag.replace(self.folder.path / ("previous_" + INSTABILITY))
+
+
+def material_names(solver) -> dict:
+    """Material names by id of the particles (the first system) and of each element
+    system, for the snapshot files ({} for a solver without a material table)."""
+    systems = list(getattr(solver, "systems", [solver]))
+    out = {}
+    for k, s in enumerate(systems):
+        names = getattr(getattr(s, "table", None), "names", None)
+        if names is not None:
+            out["" if k == 0 else getattr(s, "name", str(k))] = tuple(str(n) for n in names)
+    return out
