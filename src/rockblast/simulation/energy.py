@@ -69,16 +69,26 @@ def _free_mass(st) -> np.ndarray:
     return np.where((st.flags & GHOST) != 0, 0.0, st.mass)
 
 
-def _rows(st, ids) -> np.ndarray:
+def _inverse(st) -> np.ndarray:
+    """Row of every stable id (the solver re-sorts its particles)."""
     inv = np.empty(int(st.id.max()) + 1, np.int64)
     inv[st.id] = np.arange(st.n)
-    return inv[ids]
+    return inv
 
 
-def load_force(load, st, time: float) -> tuple[np.ndarray, np.ndarray]:
+def _rows(st, ids) -> np.ndarray:
+    return _inverse(st)[ids]
+
+
+def _heating(st, rate, ghosts: bool) -> float:
+    """Σ m ė over the free particles (a ghost's mass is its FEM's)."""
+    return float(np.dot(_free_mass(st) if ghosts else st.mass, rate))
+
+
+def load_force(load, st, time: float, inv=None) -> tuple[np.ndarray, np.ndarray]:
     """Rows of a borehole load's wall particles and the force p A n on each (N, N/m in
     2D), as the load's ``apply`` pushes them (evaluated, the venting not advanced)."""
-    rows = _rows(st, load.particle)
+    rows = (_inverse(st) if inv is None else inv)[load.particle]
     return rows, (load.pressure(time, st.x[rows]) * load.area)[:, None] * load.normal
 
 
@@ -132,6 +142,7 @@ class EnergyRecorder:
             np.sort(s.state.id[((s.state.flags & VISCOUS) != 0) & ((s.state.flags & FIXED) == 0)])
             for s in self.sph
         ]
+        self._ghosts = [bool(np.any(s.state.flags & GHOST)) for s in self.sph]  # set at build
 
     def _loads(self, k):
         return [
@@ -158,21 +169,28 @@ class EnergyRecorder:
 
     def before_step(self, solver, dt: float) -> None:
         # the artificial-stress heating the coming step uses was set by the last force pass
-        self._pending_as = sum(float(np.sum(_free_mass(s.state) * s.state.de_as)) for s in self.sph)
+        self._pending_as = sum(
+            _heating(s.state, s.state.de_as, g) for s, g in zip(self.sph, self._ghosts, strict=True)
+        )
 
     def after_step(self, solver, dt: float) -> None:
         a, prev = self.acc, self.prev
-        av = sum(float(np.sum(_free_mass(s.state) * s.state.de_av)) for s in self.sph)
+        av = sum(
+            _heating(s.state, s.state.de_av, g) for s, g in zip(self.sph, self._ghosts, strict=True)
+        )
         a["artificial"] += dt * (av + self._pending_as)
         for k, s in enumerate(self.sph):
             st = s.state
+            inv = _inverse(st)
             for j, load in self._loads(k):
                 key = f"{k}_load{j}"
-                rows, f = load_force(load, st, solver.time)
+                rows, f = load_force(load, st, solver.time, inv)
                 v = st.v[rows].copy()
                 a["load_work"] += step_work(prev[key + "_f"], prev[key + "_v"], f, v, dt)
                 prev[key + "_f"], prev[key + "_v"] = f, v
-            rows = _rows(st, self._dash[k])
+            if not self._dash[k].size:
+                continue
+            rows = inv[self._dash[k]]
             v = st.v[rows].copy()
             # the force pass saw the mid-step velocity v½ = v − ½dt a (before the last kick)
             f = dashpot_force(s, rows, v - 0.5 * dt * st.acc[rows])
