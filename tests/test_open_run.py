@@ -136,3 +136,28 @@ def test_export_command(folder, tmp_path):
     assert bad.exit_code == 2 and "no such run folder" in bad.output
     fmt = CliRunner().invoke(cli, ["export", str(folder), "--format", "xyz"])
     assert fmt.exit_code == 2
+
+
+def test_exported_fem_mesh_holds_its_cells_and_fields(tmp_path):
+    """An element system beside the particles: <system>_<index>.vtu with its quadrilaterals,
+    nodal velocities as point data and element pressures as cell data."""
+    from rockblast.fem import FEMConfig, FEMSystem, box_quad
+    from rockblast.simulation import Simulation
+    from rockblast.verification.setups import elastic_block, elastic_material
+
+    mesh = box_quad((3.0, 0.0), (4.0, 1.0), (4, 3))
+    v0 = np.zeros_like(mesh.x)
+    v0[:, 0] = 1.0
+    fem = FEMSystem(mesh, [elastic_material(1e7, 0.3, 1000.0)], FEMConfig(), v0=v0)
+    fem.name = "fem"
+    run(Simulation([elastic_block(n=6).solver(), fem]), 2e-3, 1e-3, tmp_path / "r", progress=False)
+    files = export_run(tmp_path / "r", "vtu", tmp_path / "x")
+    assert (tmp_path / "x" / "fem_000002.vtu") in files
+    m = rockblast.open_run(tmp_path / "r").meshes(2)["fem"]
+    got = meshio.read(tmp_path / "x" / "fem_000002.vtu")
+    assert got.cells[0].type == "quad" and np.array_equal(got.cells[0].data, m["conn"])
+    assert np.array_equal(got.points[:, :2], m["x"])
+    assert np.array_equal(got.point_data["v"][:, :2], m["v"])
+    assert np.array_equal(got.cell_data["p"][0], m["p"])
+    pvd = (tmp_path / "x" / "snapshots.pvd").read_text()
+    assert 'part="1" file="fem_000002.vtu"' in pvd

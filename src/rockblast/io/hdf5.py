@@ -243,6 +243,8 @@ def write_mesh_snapshot(
             data = _as_storable(k, v, nn if node else ne, dim)
             ds = _create(g, k, data, opts, dim)
             ds.attrs["center"] = "node" if node else "cell"
+            if data.ndim == 2 and np.asarray(v).ndim == 2 and data.shape[1] != np.shape(v)[1]:
+                ds.attrs["dim"] = int(np.shape(v)[1])  # padded, as the snapshots' vectors
             (info.node if node else info.cell)[k] = DatasetInfo(tuple(ds.shape), str(ds.dtype))
     return info
 
