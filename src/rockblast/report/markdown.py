@@ -399,7 +399,10 @@ def write_report(
     )
     figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p))
     figure("pile", "Muck-pile profile", lambda p: _pile(summary, folder, flight, p))
-    figure("energy", "Energy balance over time", lambda p: plot_energy_file(folder, p, name))
+    energy_title = f"{name} ({summary.get('preset') or 'default'})"
+    figure(
+        "energy", "Energy balance over time", lambda p: plot_energy_file(folder, p, energy_title)
+    )
     figure(
         "animation", "Animation of the blast", lambda p: _animation(folder, flight, p), "blast.gif"
     )
