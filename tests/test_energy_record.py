@@ -152,3 +152,22 @@ def test_a_resumed_run_records_the_same_balance(tmp_path):
     assert np.array_equal(whole.table(), resumed.table())
     a = (tmp_path / "a" / "energy.csv").read_bytes()
     assert a == (tmp_path / "b" / "energy.csv").read_bytes()
+
+
+def test_a_coupled_far_field_passes_energy_inside_the_balance(tmp_path):
+    """A P-wave from SPH into an FEM far field through the ghost tie (no dashpots): the
+    coupling's forces reach the FEM as external forces, and that work is energy moved
+    between the systems, not an input. Half the energy crosses; the total holds within 2 %
+    (measured 1.4 %), where counting the transfer as an input would miss by ~50 %."""
+    from rockblast.verification.interface_wave import interface_wave
+
+    case = interface_wave(L_s=0.4, L_f=0.3)
+    case.x0 = 0.3
+    fem = case.sim.system("fem")
+    fem.dashpots.clear()
+    rec, _ = _run(case.sim, 1.2e-4, 2e-5, tmp_path)
+    d = dict(zip(COLUMNS, rec.table().T, strict=True))
+    passed = fem.energies()["external"]
+    assert passed > 0.3 * d["total_J"][0]
+    assert np.all(d["external_work_J"] == 0.0)
+    assert np.max(np.abs(d["error_J"])) < 0.02 * d["total_J"][0]

@@ -20,7 +20,8 @@ and integrates per step the work of what enters or leaves through the boundaries
 
 each step's share taken as the leapfrog does it, ½dt (Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹)
 (:func:`step_work`), with the very forces the solver applied;
-* FEM external work W_X.
+* FEM external work W_X (of an FEM system without couplings: a coupled system's external
+  work is what the coupling passed to it from the other system, inside the balance).
 
 Balance (Belytschko, Liu & Moran 2000, §6.2.5, the energy check of explicit codes):
 error = (E_K + E_I + E_G + E_HG)(t) + E_B(t) − (E_K + E_I + E_G + E_HG)(0) − W_L − W_X.
@@ -132,6 +133,9 @@ class EnergyRecorder:
         self.systems = list(getattr(solver, "systems", [solver]))
         self.sph = [s for s in self.systems if _is_sph(s)]
         self.fem = [s for s in self.systems if hasattr(s, "e_hg")]
+        # A coupling (ghost tie) hands its forces to the FEM as external forces: that work
+        # is energy passed between the systems, inside the balance, not an input.
+        self.coupled = bool(getattr(solver, "couplings", ()))
         self.acc = dict.fromkeys(_ACC, 0.0)
         self.e0 = {"mechanical": 0.0, "chemical": 0.0}
         self.rows: list[list[float]] = []
@@ -202,7 +206,7 @@ class EnergyRecorder:
     def record(self, solver) -> dict:
         """Append the balance at the solver's time; returns it as {column: value}."""
         parts = self._parts()
-        ext = float(sum(float(s.energies()["external"]) for s in self.fem))
+        ext = 0.0 if self.coupled else float(sum(s.energies()["external"] for s in self.fem))
         bound = self.acc["boundary_sph"] + sum(float(s.energies()["absorbed"]) for s in self.fem)
         total = parts["kinetic"] + parts["internal"] + parts["potential"] + parts["hourglass"]
         inputs = self.e0["chemical"] + self.acc["load_work"] + ext
