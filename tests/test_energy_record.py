@@ -5,7 +5,7 @@ dashpots out) and with an FEM system, and a resumed run recording it bit for bit
 
 Tolerances are measured (this file's cases, one thread): elastic SPH block 4.4e-4 of
 its energy over 4 ms; pulse cavity 1.2e-3 of the peak work of the load (3.5e-4 of the
-final work at the end); FEM + SPH block below 1e-3."""
+final work at the end); FEM + SPH block 4.9e-4; SPH tied to an FEM far field 1.4e-2."""
 
 from __future__ import annotations
 
