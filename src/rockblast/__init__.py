@@ -4,6 +4,9 @@ Layers (see docs/architecture.md): ``design`` (blast-design input), ``materials`
 (EOS, strength, library), ``empirical`` and ``ballistics`` (closed-form models),
 ``assembly`` (a case from a design), ``verification`` (verification set-ups), ``sph``
 (solver), ``run`` (time loop), ``analysis``, ``io``, ``report``, ``study`` and ``cli``.
+
+``rockblast.open_run(folder)`` reads a run folder back as arrays with units
+(:mod:`rockblast.io.results`).
 """
 
 __version__ = "0.1.0"
