@@ -17,6 +17,7 @@ COMMAND_MODULES = [
     "rockblast.cli.run_cmds",
     "rockblast.cli.study_cmds",
     "rockblast.cli.examples_cmds",
+    "rockblast.cli.export_cmds",
 ]
 
 

@@ -9,11 +9,15 @@ Snapshot layout (one file, ``snapshots.h5``)::
                       stress      (N, 6) Voigt order xx, yy, zz, xy, yz, zx
 
 A padded dataset carries the attribute ``dim`` (components before padding); use
-:func:`read_snapshot` to get the solver's own shapes back.
+:func:`read_snapshot` to get the solver's own shapes back. Every dataset carries ``units``
+(:mod:`rockblast.io.fields`); the file carries ``material_names`` (material id → name) and
+``precision``. Snapshot and mesh datasets of more than :data:`COMPRESS_MIN` values are
+stored gzip-compressed with the shuffle filter (lossless, transparent to any HDF5 reader,
+ParaView included); ``precision="float32"`` stores floating-point fields in single
+precision (checkpoints never: they stay float64, byte for byte).
 
-State trees (checkpoints, monitor histories) are nested dicts of arrays and scalars; each
-leaf is a dataset with an ``rb_kind`` attribute so that :func:`read_tree` returns the very
-same Python/NumPy types (``float`` stays ``float``, arrays keep dtype and bytes).
+State trees (checkpoints, monitor histories, flight data) are written and read exactly by
+:mod:`rockblast.io.tree` (re-exported here).
 """
 
 from __future__ import annotations
@@ -24,9 +28,61 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from rockblast.errors import InputError
+from rockblast.io.fields import field_unit
+from rockblast.io.tree import (  # noqa: F401  (re-exported: the trees' old home)
+    read_tree,
+    read_tree_file,
+    write_flight_file,
+    write_tree,
+    write_tree_file,
+)
+
 SNAPSHOTS = "snapshots"
 MESHES = "meshes"
 NODE_FIELDS = ("x", "v", "acc", "mass")  # per node in a system's fields(); the rest per cell
+PRECISIONS = ("float64", "float32")
+COMPRESS_MIN = 256  # smaller datasets are stored plain (a chunk's overhead is not worth it)
+GZIP_LEVEL = 4  # measured on quick-run snapshots: within 1 % of level 9's size, 1/4 its time
+
+
+@dataclass(frozen=True)
+class StorageOptions:
+    """How snapshot and mesh datasets are stored: ``precision`` of floating-point fields
+    ("float64" or "float32"), gzip + shuffle ``compress``ion, and the ``material_names`` by
+    id that the file records beside the ``material`` field."""
+
+    precision: str = "float64"
+    compress: bool = True
+    material_names: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.precision not in PRECISIONS:
+            raise InputError("precision", self.precision, f"must be one of {list(PRECISIONS)}")
+
+    def dataset_kwargs(self, data: np.ndarray) -> dict:
+        if not self.compress or data.size < COMPRESS_MIN:
+            return {}
+        return {"compression": "gzip", "compression_opts": GZIP_LEVEL, "shuffle": True}
+
+    def convert(self, data: np.ndarray) -> np.ndarray:
+        if self.precision == "float32" and data.dtype.kind == "f":
+            return data.astype(np.float32)
+        return data
+
+    def file_attrs(self, f: h5py.File) -> None:
+        f.attrs["precision"] = self.precision
+        f.attrs["material_names"] = np.array(self.material_names, dtype=h5py.string_dtype())
+
+
+def _create(g: h5py.Group, key: str, data: np.ndarray, opts: StorageOptions, dim: int):
+    """One field's dataset, converted, compressed and labelled with its unit."""
+    data = opts.convert(data)
+    ds = g.create_dataset(key, data=data, **opts.dataset_kwargs(data))
+    ds.attrs["units"] = field_unit(key, dim)
+    if key == "material" and opts.material_names:
+        ds.attrs["material_names"] = np.array(opts.material_names, dtype=h5py.string_dtype())
+    return ds
 
 
 def snapshot_name(index: int) -> str:
@@ -99,12 +155,14 @@ class SnapshotWriter:
     it re-reads on File → Reload.
     """
 
-    def __init__(self, path: str | Path, fresh: bool = True):
+    def __init__(self, path: str | Path, fresh: bool = True, options: StorageOptions | None = None):
         self.path = Path(path)
+        self.options = options or StorageOptions()
         if fresh or not self.path.exists():
             with h5py.File(self.path, "w", locking=False) as f:
                 f.create_group(SNAPSHOTS)
                 f.attrs["format"] = "rockblast-snapshots-1"
+                self.options.file_attrs(f)
 
     def write(
         self,
@@ -133,10 +191,10 @@ class SnapshotWriter:
             g.attrs["fields"] = " ".join(fields)  # HDF5 lists members by name; keep our order
             for key, value in fields.items():
                 data = _as_storable(key, value, n, dim)
-                ds = g.create_dataset(key, data=data)
+                ds = _create(g, key, data, self.options, dim)
                 if data.ndim == 2 and np.asarray(value).ndim == 2:
                     ds.attrs["dim"] = int(np.asarray(value).shape[1])
-                info.datasets[key] = DatasetInfo(tuple(data.shape), str(data.dtype))
+                info.datasets[key] = DatasetInfo(tuple(ds.shape), str(ds.dtype))
             f.flush()
         return info
 
@@ -153,31 +211,41 @@ class SnapshotWriter:
 
 
 def write_mesh_snapshot(
-    path: str | Path, index: int, name: str, fields: dict[str, np.ndarray]
+    path: str | Path,
+    index: int,
+    name: str,
+    fields: dict[str, np.ndarray],
+    options: StorageOptions | None = None,
 ) -> MeshInfo:
     """Append one element system's fields (``conn``, nodal ``x`` …, cell fields) to the
     mesh file (created if missing), replacing an older snapshot of that index."""
     path = Path(path)
+    opts = options or StorageOptions()
     conn = np.asarray(fields["conn"], dtype=np.int64)
     x = np.asarray(fields["x"])
     nn, ne = x.shape[0], conn.shape[0]
     dim = x.shape[1]
     info = MeshInfo(name, index, nn, ne, conn.shape[1])
     with h5py.File(path, "a", locking=False) as f:
+        if "format" not in f.attrs:
+            f.attrs["format"] = "rockblast-meshes-1"
+            opts.file_attrs(f)
         g = f.require_group(MESHES).require_group(name)
         key = snapshot_name(index)
         if key in g:
             del g[key]
         g = g.create_group(key)
-        g.create_dataset("conn", data=conn)
+        _create(g, "conn", conn, opts, dim)
         for k, v in fields.items():
             if k == "conn":
                 continue
             node = k in NODE_FIELDS
             data = _as_storable(k, v, nn if node else ne, dim)
-            ds = g.create_dataset(k, data=data)
+            ds = _create(g, k, data, opts, dim)
             ds.attrs["center"] = "node" if node else "cell"
-            (info.node if node else info.cell)[k] = DatasetInfo(tuple(data.shape), str(data.dtype))
+            if data.ndim == 2 and np.asarray(v).ndim == 2 and data.shape[1] != np.shape(v)[1]:
+                ds.attrs["dim"] = int(np.shape(v)[1])  # padded, as the snapshots' vectors
+            (info.node if node else info.cell)[k] = DatasetInfo(tuple(ds.shape), str(ds.dtype))
     return info
 
 
@@ -252,95 +320,3 @@ def read_snapshot(path: str | Path, index: int) -> dict:
                 data = data[:, : int(ds.attrs["dim"])]
             out[key] = data
     return out
-
-
-# --- exact round-trip of nested dicts -------------------------------------------------------
-
-
-def write_tree(group: h5py.Group, data: dict) -> None:
-    """Write a nested dict of arrays/scalars/strings so :func:`read_tree` returns equal values
-    of the same types. Arrays are stored uncompressed, byte for byte."""
-    for key, value in data.items():
-        key = str(key)
-        if "/" in key or key in (".", ""):
-            raise ValueError(f"key {key!r} cannot name an HDF5 object")
-        if isinstance(value, dict):
-            write_tree(group.create_group(key), value)
-            continue
-        if value is None:
-            ds, kind = group.create_dataset(key, data=np.int8(0)), "none"
-        elif isinstance(value, bool | np.bool_):
-            ds, kind = group.create_dataset(key, data=np.int8(bool(value))), "bool"
-        elif isinstance(value, int) and not isinstance(value, np.integer):
-            if -(2**63) <= value < 2**63:
-                ds, kind = group.create_dataset(key, data=np.int64(value)), "int"
-            else:  # e.g. a PCG64 generator's 128-bit state
-                ds = group.create_dataset(key, data=str(value), dtype=h5py.string_dtype())
-                kind = "bigint"
-        elif isinstance(value, float) and not isinstance(value, np.floating):
-            ds, kind = group.create_dataset(key, data=np.float64(value)), "float"
-        elif isinstance(value, str):
-            ds, kind = group.create_dataset(key, data=value, dtype=h5py.string_dtype()), "str"
-        elif isinstance(value, np.generic):
-            ds, kind = group.create_dataset(key, data=value), "npscalar"
-        elif isinstance(value, np.ndarray):
-            if value.dtype.kind == "O":
-                raise TypeError(f"{key!r}: object arrays cannot be stored")
-            if value.dtype.kind == "U":
-                ds = group.create_dataset(key, data=value.astype(object), dtype=h5py.string_dtype())
-                kind = "strarray"
-            else:
-                ds, kind = group.create_dataset(key, data=value), "array"
-        elif isinstance(value, list | tuple):
-            arr = np.asarray(value)
-            if arr.dtype.kind not in "biuf":
-                raise TypeError(f"{key!r}: only numeric lists can be stored")
-            ds, kind = group.create_dataset(key, data=arr), "list"
-        else:
-            raise TypeError(f"{key!r}: cannot store a {type(value).__name__}")
-        ds.attrs["rb_kind"] = kind
-
-
-def read_tree(group: h5py.Group) -> dict:
-    out: dict = {}
-    for key, obj in group.items():
-        if isinstance(obj, h5py.Group):
-            out[key] = read_tree(obj)
-            continue
-        kind = obj.attrs.get("rb_kind", "array")
-        raw = obj[()]
-        if kind == "none":
-            out[key] = None
-        elif kind == "bool":
-            out[key] = bool(raw)
-        elif kind == "int":
-            out[key] = int(raw)
-        elif kind == "bigint":
-            out[key] = int(raw.decode() if isinstance(raw, bytes) else raw)
-        elif kind == "float":
-            out[key] = float(raw)
-        elif kind == "str":
-            out[key] = raw.decode() if isinstance(raw, bytes) else str(raw)
-        elif kind == "strarray":
-            out[key] = np.array(
-                [s.decode() if isinstance(s, bytes) else s for s in raw.ravel()]
-            ).reshape(raw.shape)
-        elif kind == "npscalar":
-            out[key] = raw  # h5py returns the NumPy scalar with its dtype
-        elif kind == "list":
-            out[key] = raw.tolist()
-        else:
-            out[key] = np.asarray(raw)
-    return out
-
-
-def write_tree_file(path: str | Path, data: dict, attrs: dict | None = None) -> None:
-    with h5py.File(path, "w") as f:
-        for k, v in (attrs or {}).items():
-            f.attrs[k] = v
-        write_tree(f, data)
-
-
-def read_tree_file(path: str | Path) -> dict:
-    with h5py.File(path, "r") as f:
-        return read_tree(f)
