@@ -36,6 +36,7 @@ def two_hole(**over):
             "rock_behind": "6 m",
             "rock_below": "2 m",
             "spacing": "3 m",
+            "charge_scaling": "slot",  # these tests check the slot's own masses
         },
         "rock": {
             "material": "el_aljibe_rock",

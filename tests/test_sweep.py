@@ -54,6 +54,7 @@ face_angle = "80 deg"
 floor_in_front = "10 m"
 rock_behind = "15 m"
 rock_below = "6 m"
+charge_scaling = "slot"
 [rock]
 material = "el_aljibe_rock"
 [resolution]

@@ -11,10 +11,10 @@ detonator's delay, the earliest arrival over all primers) with the distance meas
 the hole axis rather than straight through the rock. Decks that touch form one column;
 a deck separated from every primer by an inert deck is never lit (reported).
 
-Charge scaling in 2D plane strain (docs/assembly.md). ``"slot"`` (default, the paper's
-choice): the section's slot of width d holds ρ·d per metre of thickness. ``"equivalent_
-energy"`` (labelled option): the explosive is diluted by f = πd/(4S) (S the hole spacing
-along the row, 1 m when not given) so that the section holds the real charge per unit
+Charge scaling in 2D plane strain (docs/assembly.md). ``"slot"`` (stated in the design,
+the paper's choice): the section's slot of width d holds ρ·d per metre of thickness.
+``"equivalent_energy"`` (the 2D default): the explosive is diluted by f = πd/(4S) (S the
+hole spacing along the row) so that the section holds the real charge per unit
 thickness, ρπd²/(4S): ρ0, A, B, C, E0 and P_CJ are multiplied by f, D is kept. Then the
 products' pressure at every relative volume V = ρ0/ρ is f times the original, sound speeds
 and the VOD are unchanged and 1 − V_CJ = P_CJ/(ρ0D²) is unchanged.

@@ -22,7 +22,10 @@ _ROWS = [
     ("charge_diameter_m", "charge diameter [mm]", 1e3, ".1f"),
     ("charge_per_metre_kg_m", "charge per metre [kg/m]", 1.0, ".3f"),
     ("charge_mass_kg", "charge mass [kg]", 1.0, ".2f"),
-    ("section_charge_kg_per_m", "2D section charge [kg per m thick]", 1.0, ".2f"),
+    ("section_charge_kg_per_m", "2D slot charge rho d L [kg/m thick]", 1.0, ".2f"),
+    ("section_charge_modelled_kg_per_m", "2D section charge, modelled [kg/m]", 1.0, ".2f"),
+    ("row_charge_kg_per_m", "real row's charge Q/S [kg/m]", 1.0, ".2f"),
+    ("section_to_row_charge", "modelled / real row's charge [-]", 1.0, ".2f"),
     ("stemming_length_m", "stemming length [m]", 1.0, ".2f"),
     ("stemming_ratio", "stemming / burden at charge top [-]", 1.0, ".2f"),
     ("subdrill_ratio", "subdrill / toe burden [-]", 1.0, ".2f"),
@@ -30,6 +33,10 @@ _ROWS = [
     ("powder_factor_kg_m3", "powder factor [kg/m3]", 1.0, ".3f"),
     ("delay_s", "delay [ms]", 1e3, ".1f"),
 ]
+_SCALING = {
+    "slot": "the whole hole's charge in a slot along the row",
+    "equivalent_energy": "the slot diluted to the real row's charge",
+}
 _COLUMNS = 6
 _PROFILE_HOLES = 3
 
@@ -57,6 +64,8 @@ def _human(r: dict) -> None:
         f"  height {r['bench_height_m']:.2f} m{face}, spacing {r['spacing_m']:.2f} m"
         + (" (assumed)" if r["spacing_assumed"] else "")
     )
+    if r.get("charge_scaling"):
+        echo(f"  2D charge scaling: {r['charge_scaling']} ({_SCALING[r['charge_scaling']]})")
     width = max(len(lbl) for _, lbl, _, _ in _ROWS) + 2
     for start in range(0, len(names), _COLUMNS):
         block = names[start : start + _COLUMNS]
@@ -121,7 +130,19 @@ def check(design: str, preset: str | None, as_json: bool) -> None:
     d = load_design(design, preset=preset)
     if preset is None:  # a preset was checked by load_design (Design.at_resolution)
         require_fits(d)
-    emit(blast_summary(d, preset=preset or "default"), as_json, _human)
+    emit(with_section_charge(d, blast_summary(d, preset=preset or "default")), as_json, _human)
+
+
+def with_section_charge(design, summary: dict) -> dict:
+    """The summary with the 2D charge scaling, the modelled section charge and the real
+    row's (design.checks.section_charge); its warnings join the summary's."""
+    from rockblast.design.checks import section_charge
+
+    extra = section_charge(design, summary)
+    warns = extra.pop("warnings", [])
+    out = {**summary, **extra}
+    out["warnings"] = list(summary["warnings"]) + warns
+    return out
 
 
 def register(group: click.Group) -> None:

@@ -3,6 +3,7 @@ do not overlap, primers sit in explosive, materials exist and suit their slot.""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,8 @@ def _dimensions(d) -> list[InputError]:
             )
         )
 
+    errs += _charge_scaling(d)
+
     def need(path, point):
         if point is not None and len(point) != dim:
             errs.append(InputError(path, point, f"expected {dim} coordinates for a {dim}D design"))
@@ -83,6 +86,33 @@ def _dimensions(d) -> list[InputError]:
         for key in ("position", "start", "end"):
             need(f"monitors[{i}].{key}", getattr(m, key, None))
     return errs
+
+
+def _charge_scaling(d) -> list[InputError]:
+    """A 2D section stands for a row of holes: by default its charge is the row's real one,
+    ρπd²/(4S) per metre of thickness, which needs the hole spacing S."""
+    b = d.bench
+    if d.dimension == 2 and b.charge_scaling is None and b.spacing is None:
+        return [
+            InputError(
+                "bench.charge_scaling",
+                None,
+                "a 2D section stands for a row of holes: give bench.spacing (the hole "
+                "spacing along the row; the section then holds the row's real charge, "
+                "charge_scaling = 'equivalent_energy', the default) or state "
+                "charge_scaling = 'slot' (the whole hole's charge in a slot along the row, "
+                "about 4S/(πd) times the row's charge)",
+            )
+        ]
+    if d.dimension == 3 and b.charge_scaling == "equivalent_energy":
+        return [
+            InputError(
+                "bench.charge_scaling",
+                b.charge_scaling,
+                "applies to 2D plane-strain sections (a 3D design models the holes themselves)",
+            )
+        ]
+    return []
 
 
 def _holes(d) -> list[InputError]:
@@ -323,3 +353,52 @@ def _closest(name: str, known) -> str:
 
     near = difflib.get_close_matches(name, sorted(known), n=3)
     return f"; did you mean {', '.join(near)}?" if near else ""
+
+
+#: `rockblast check` warns when the 2D section's charge and the real row's differ by more.
+SECTION_CHARGE_RATIO = 2.0
+
+
+def section_charge(design, summary: dict) -> dict:
+    """The 2D section's charge per metre of thickness as modelled, next to the real row's.
+
+    Row: a hole of charge Q every S along the row, Q/S = ρπd²L/(4S) per metre of row.
+    Section: "slot" holds ρ·d·L per metre of thickness, 4S/(πd) times the row's;
+    "equivalent_energy" dilutes the slot by f = πd/(4S) (assembly.charges), which gives the
+    row's charge. d is the charge diameter, L the charge length.
+    Returns the keys ``charge_scaling``, ``section_charge_modelled_kg_per_m``,
+    ``row_charge_kg_per_m`` (None without bench.spacing), ``section_to_row_charge`` and
+    ``warnings``; {} for a 3D design."""
+    if design.dimension != 2:
+        return {}
+    mode, S = design.bench.charge_scaling, design.bench.spacing
+    slot = summary["section_charge_kg_per_m"]
+    dia = summary["charge_diameter_m"]
+    if mode == "equivalent_energy":
+        modelled = [q * math.pi * d / (4.0 * S) for q, d in zip(slot, dia, strict=True)]
+    else:
+        modelled = list(slot)
+    row = [None if S is None else q / S for q in summary["charge_mass_kg"]]
+    ratio = [None if r is None or r <= 0 else m / r for m, r in zip(modelled, row, strict=True)]
+    warnings = []
+    names = summary["hole_names"]
+    for name, k, m, r in zip(names, ratio, modelled, row, strict=True):
+        if k is not None and not 1 / SECTION_CHARGE_RATIO <= k <= SECTION_CHARGE_RATIO:
+            warnings.append(
+                f"{name}: the 2D section holds {m:.3g} kg per metre of thickness "
+                f"(charge_scaling = '{mode}'), {k:.1f} x the real row's {r:.3g} kg/m "
+                f"(a hole every {S:g} m); set bench.charge_scaling = 'equivalent_energy' "
+                "for the row's charge"
+            )
+    if S is None:
+        warnings.append(
+            "no bench.spacing: the 2D section's charge (charge_scaling = 'slot') cannot be "
+            "compared with a real row of holes"
+        )
+    return {
+        "charge_scaling": mode,
+        "section_charge_modelled_kg_per_m": modelled,
+        "row_charge_kg_per_m": row,
+        "section_to_row_charge": ratio,
+        "warnings": warnings,
+    }

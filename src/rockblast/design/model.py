@@ -63,6 +63,9 @@ class Design(Model):
         errors = semantic_errors(self)
         if errors:
             raise InputErrors(errors)
+        if self.bench.charge_scaling is None:  # the default: the row's real charge in 2D
+            scaling = "equivalent_energy" if self.dimension == 2 else "slot"
+            self.__dict__["bench"] = self.bench.model_copy(update={"charge_scaling": scaling})
         return self
 
     def _resolve_length(self, i: int, h: Hole, errors: list[InputError]) -> Hole:

@@ -46,8 +46,9 @@ class Bench(Model):
     spacing: PositiveLength | None = None
     # How a 2D plane-strain section stands for a row of holes ``spacing`` apart: "slot"
     # keeps the section's full slot charge ρ·d per unit thickness; "equivalent_energy"
-    # dilutes it to the row's real charge ρπd²/(4S) (docs/assembly.md).
-    charge_scaling: Literal["slot", "equivalent_energy"] = "slot"
+    # dilutes it to the row's real charge ρπd²/(4S) (docs/assembly.md). Not given: the
+    # row's real charge in 2D (bench.spacing then required: design/checks.py), none in 3D.
+    charge_scaling: Literal["slot", "equivalent_energy"] | None = None
     # Borehole-pressure loading: "collar" lets each hole's products blow down through the
     # collar once a rigid, frictionless stemming plug has been pushed out (sph/borehole.py:
     # the earliest venting); "none" keeps them in (the latest). The two bracket the real

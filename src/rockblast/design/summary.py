@@ -138,8 +138,9 @@ def blast_summary(design, preset: str = "default") -> dict:
         )
     if dim == 2:
         notes.append(
-            "2D plane strain: section_charge_kg_per_m = rho d L is the explosive "
-            "the section holds per metre of thickness (a slot, not a cylinder)"
+            "2D plane strain: section_charge_kg_per_m = rho d L is the explosive of a "
+            "slot per metre of thickness; charge_scaling = 'equivalent_energy' dilutes it "
+            "to the real row's charge Q/S"
         )
     res = design.resolution
     est = resources.estimate(design)
