@@ -17,6 +17,7 @@ from rockblast.analysis.fragments import (
     components,
     components_reference,
     identify_fragments,
+    in_situ,
     pairs_grid,
     pairs_reference,
 )
@@ -176,3 +177,27 @@ def test_energy_of_a_hand_computed_set():
     assert sum(
         part[f"{k}_fraction"] for k in ("kinetic", "strain", "internal", "dissipated")
     ) == pytest.approx(1.0)
+
+
+def test_in_situ_rock_touches_the_far_edges_or_is_oversize():
+    """A bench block joined to the back edge (x = 0) is in situ; blocks broken off in front
+    are not, unless larger than the oversize limit; the bottom edge counts as well."""
+    bench = lattice(10, 8)  # x 0..0.9, y 0..0.7: touches the back and bottom edges
+    loose = lattice(3, 3, (1.5, 0.3))  # broken off, 0.5 m in front of the bench
+    big = lattice(6, 6, (2.5, 0.3))  # broken off but 0.68 m across
+    floor = lattice(3, 2, (1.5, 0.0))  # broken off, resting on the bottom edge
+    x0 = np.vstack([bench, loose, big, floor])
+    mass = np.full(len(x0), 2000.0 * DX**2)  # m/rho = the cell area
+    f = identify_fragments(x0, np.zeros_like(x0), mass, 2000.0, spacing=DX)
+    assert list(f.count) == [80, 9, 36, 6]
+    edges = [(0, -1), (1, -1)]
+    assert list(in_situ(f, x0, DX, edges)) == [True, False, False, True]
+    # back edge only: the block on the floor is broken rock
+    assert list(in_situ(f, x0, DX, [(0, -1)])) == [True, False, False, False]
+    # oversize: sizes are 1.01, 0.34, 0.68, 0.28 m (equivalent diameters); 0.5 m limit
+    assert np.allclose(f.size, [1.009, 0.339, 0.677, 0.276], atol=1e-3)
+    assert list(in_situ(f, x0, DX, [(0, -1)], oversize=0.5)) == [True, False, True, False]
+    # the rule reads pre-blast positions: moved fragments keep their verdict
+    moved = x0 + np.where(f.label[:, None] == 0, 0.0, 3.0)
+    g = identify_fragments(moved, np.zeros_like(x0), mass, 2000.0, spacing=DX)
+    assert list(in_situ(g, x0, DX, edges)) == [True, False, False, True]

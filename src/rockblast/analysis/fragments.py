@@ -303,3 +303,36 @@ def identify_fragments(
     label = np.full(n, -1, np.int64)
     label[rows] = comp(rows.size, local[pairs]) if rows.size else []
     return fragment_properties(label, x, v, mass, rho, rock & ~bonded, ids)
+
+
+# --------------------------------------------------------------------------- in situ
+#: Particles whose pre-blast position lay within this many spacings of a far edge of the
+#: model touch it (2 spacings: the edge's own particle layer and the next).
+EDGE_SPACINGS = 2.0
+#: A fragment larger than this fraction of the bench height is counted as in-situ rock.
+OVERSIZE_FRACTION = 0.5
+
+
+def in_situ(fragments: Fragments, x0, spacing, edges, oversize=None, width=EDGE_SPACINGS):
+    """Which fragments are in-situ (unbroken) rock rather than broken rock (bool, K).
+
+    A fragment is in situ when (1) one of its particles lay, before the blast, within
+    ``width``·s of a far edge of the model — an edge where the rock mass goes on beyond the
+    model (back, bottom; a heading's roof), so the fragment is still part of the rock mass
+    — or (2) its equivalent size exceeds ``oversize`` (m; e.g. OVERSIZE_FRACTION × the
+    bench height), which no blasted block reaches. ``x0``: pre-blast positions, rows as
+    ``fragments.label``; ``edges``: (axis, side) pairs, side −1 the lowest coordinate of
+    the rock particles along that axis, +1 the highest."""
+    lab = fragments.label
+    x0 = np.asarray(x0, float).reshape(lab.size, -1)
+    s = np.broadcast_to(np.asarray(spacing, float), lab.shape)
+    rock = lab >= 0
+    near = np.zeros(lab.size, bool)
+    for axis, side in edges:
+        c = x0[rock, axis]
+        edge = c.min() if side < 0 else c.max()
+        near[rock] |= np.abs(c - edge) <= width * s[rock]
+    out = np.bincount(lab[rock], weights=near[rock], minlength=fragments.n) > 0
+    if oversize is not None:
+        out |= fragments.size > oversize
+    return out

@@ -142,3 +142,44 @@ def swebrec_size(passing, x50, xmax, b):
     p = np.asarray(passing, float)
     f = (1.0 / p - 1.0) ** (1.0 / b)
     return xmax * (x50 / xmax) ** f
+
+
+def kuz_ram_prediction(
+    burden,
+    spacing,
+    hole_diameter,
+    charge_length,
+    bench_height,
+    charge_mass,
+    powder_factor,
+    rock_density,
+    ucs,
+    youngs_modulus=None,
+    rws=100.0,
+    rmd=RMD["massive"],
+    jf=0.0,
+    drill_deviation=0.0,
+):
+    """Kuz-Ram (Cunningham 1987) fragmentation of a bench design, and its Swebrec link.
+
+    A = 0.06 (RMD + JF + RDI + HF) (:func:`rock_factor`), x50 = :func:`kuz_ram_x50`,
+    n = :func:`uniformity_index`; Swebrec with x_max = min(S, B) (Ouchterlony 2005, the
+    largest block when the in-situ block size is unknown) and b = :func:`swebrec_b`.
+    Returns x50, n, xmax, b, P20/P50/P80 of the Rosin–Rammler curve (m) and A."""
+    a = rock_factor(
+        rmd, jf, rock_density_influence(rock_density), hardness_factor(youngs_modulus, ucs)
+    )
+    x50 = float(kuz_ram_x50(a, powder_factor, charge_mass, rws))
+    n = float(
+        uniformity_index(
+            burden, spacing, hole_diameter, drill_deviation, charge_length, bench_height
+        )
+    )
+    xmax = float(min(spacing, burden))
+    out = {"x50": x50, "n": n, "rock_factor": float(a)}
+    for q in (0.2, 0.5, 0.8):
+        out[f"p{round(100 * q)}_m"] = float(rosin_rammler_size(q, x50, n))
+    if xmax > x50:
+        out["xmax"] = xmax
+        out["b"] = float(swebrec_b(x50, xmax, n))
+    return out
