@@ -14,6 +14,7 @@ from rockblast.io.csv import write_history_csv
 from rockblast.io.hdf5 import SnapshotWriter
 from rockblast.report import (
     EL_ALJIBE,
+    FIGURES,
     animate,
     load_flight,
     read_clusters,
@@ -276,3 +277,162 @@ def test_explicit_reference_overrides_lookup(tmp_path):
     md = write_report(tmp_path, summary, references=ref, figures=()).read_text()
     assert "Reference: my survey." in md and "Bermejo" not in md
     assert table_row(md, "MAPE")[3] == "10.0"  # (20 % + 0 %) / 2
+
+
+# -- face velocity without a plateau ---------------------------------------------------------
+
+
+def test_face_without_plateau_is_marked_with_the_end_velocity(tmp_path):
+    folder = tmp_path / "run"
+    summary = synthetic_run(folder)
+    for k, row in enumerate(summary["face"]):
+        row["plateau_found"] = k != 2
+        row["end_velocity_m_s"] = 3.21 + k
+        row["end_time_ms"] = 60.0
+    md = write_report(folder, summary, figures=("velocity_history",)).read_text()
+    row = table_row(md, "fragment_3")
+    assert row[4:6] == ["**no**", "5.21"] and row[3].endswith("⚠")
+    assert table_row(md, "fragment_1")[4:6] == ["yes", "3.21"]
+    assert "No steady plateau in the record of fragment_3" in md
+    assert "end of the record (60.0 ms)" in md
+
+
+def test_velocity_history_without_plateau_says_so_and_marks_the_end():
+    from rockblast.report.figures import plot_velocity_history
+
+    t = np.linspace(0.0, 0.05, 101)
+    v = np.column_stack([200 * t, 0 * t])  # still accelerating at the end of the record
+    ax = plot_velocity_history(t, v, steady=8.0, name="f", plateau_found=False).axes[0]
+    assert "no steady plateau" in ax.get_title()
+    end = [ln for ln in ax.get_lines() if ln.get_label().startswith("end of record")]
+    assert len(end) == 1 and "10.00 m/s" in end[0].get_label()
+    assert np.allclose(np.ravel(end[0].get_data()), [50.0, 10.0])
+    labels = [ln.get_label() for ln in ax.get_lines()]
+    assert not any(lab.startswith("99 %") for lab in labels)
+    ax = plot_velocity_history(t, v, steady=8.0, name="f").axes[0]
+    assert "plateau" not in ax.get_title()
+    assert not any(ln.get_label().startswith("end of") for ln in ax.get_lines())
+
+
+# -- figures: ground and bench drawn, one vertical axis name, titles name the case ------------
+
+
+def test_trajectory_ground_and_bench_lie_inside_the_axes(tmp_path):
+    from rockblast.report.figures import VERTICAL, plot_trajectories
+
+    frag, x, h = blocks()
+    save_flight(tmp_path, hand_off(frag, x, h, cd=0.8), frag, cd=0.8)
+    fl = load_flight(tmp_path)
+    ground = np.array([[-1e7, 0.0], [3.0, 0.0], [8.0, -2.0], [1e7, -2.0]])  # as the run stores it
+    bench = np.array([[-2.0, 0.0], [0.0, 0.0], [0.0, 2.0], [-2.0, 2.0]])
+    args = (fl["start"], fl["velocity"], fl["k"], fl["time_of_flight"])
+    ax = plot_trajectories(*args, ground=ground, bench=bench, end=fl["end"]).axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    for name in ("ground", "bench before the blast"):
+        gx, gy = (np.asarray(a) for a in lines[name].get_data())
+        assert gx.min() >= x0 and gx.max() <= x1 and gy.min() >= y0 and gy.max() <= y1
+    gx, gy = (np.asarray(a) for a in lines["ground"].get_data())
+    assert gx.min() == pytest.approx(x0) and gx.max() == pytest.approx(x1)  # the whole range
+    assert np.allclose(gy, np.interp(gx, ground[:, 0], ground[:, 1]))
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert set(legend) <= set(lines) and "ground" in legend
+    assert ax.get_ylabel() == VERTICAL
+
+
+def test_every_figure_title_names_the_case_and_preset(tmp_path, monkeypatch):
+    import rockblast.analysis.distribution as dist
+    from rockblast.report import figures as fg
+    from rockblast.report import profiles
+
+    made = []
+
+    def spy(fn):
+        def wrapped(*a, **k):
+            fig = fn(*a, **k)
+            made.append((fn.__name__, fig))
+            return fig
+
+        return wrapped
+
+    for mod, name in (
+        (fg, "plot_velocity_height"),
+        (fg, "plot_response_burden"),
+        (fg, "plot_velocity_history"),
+        (fg, "plot_maps"),
+        (fg, "plot_trajectories"),
+        (fg, "plot_pile"),
+        (dist, "plot_distribution"),
+        (profiles, "plot_face_profiles"),
+    ):
+        monkeypatch.setattr(mod, name, spy(getattr(mod, name)))
+    folder = tmp_path / "run"
+    summary = synthetic_run(folder)
+    summary["preset"] = "quick"
+    summary["face_profiles"] = {"time_ms": [0, 10], "height_m": [1, 2], "front_m": [[0, 0]] * 2}
+    frag, x, h = blocks()
+    save_flight(folder, hand_off(frag, x, h, cd=0.8), frag, cd=0.8)
+    write_report(folder, summary, figures=[f for f in FIGURES if f != "animation"])
+    assert len(made) == 8, [n for n, _ in made]
+    for name, fig in made:
+        titles = [a.get_title() for a in fig.axes]
+        if fig._suptitle is not None:
+            titles.append(fig._suptitle.get_text())
+        assert any("el_aljibe" in t and "preset quick" in t for t in titles), (name, titles)
+        spatial = name in ("plot_maps", "plot_trajectories", "plot_pile", "plot_face_profiles")
+        if spatial:  # one name for the vertical axis in every spatial figure
+            plots = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+            assert {a.get_ylabel() for a in plots} == {fg.VERTICAL}, name
+
+
+def test_animation_colour_bar_label_fits_and_flight_frames_are_drawn(tmp_path):
+    from rockblast.report.animation import FLIGHT_AXES, _canvas, _speed_scatter
+
+    fig, ax = _canvas((6.4, 3.6), 80)
+    _, cax = _speed_scatter(fig, ax, 1234.0)  # four-digit ticks push the label outwards
+    fig.canvas.draw()
+    box = cax.yaxis.label.get_window_extent()
+    assert cax.yaxis.label.get_text() == "speed (m/s)"
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.x1 and box.y0 >= 0 and box.y1 <= fig.bbox.y1
+    snapshots_only(tmp_path, 12)
+    frag, x, h = blocks()
+    save_flight(tmp_path, hand_off(frag, x, h, cd=0.8), frag, cd=0.8, t_handoff=0.1)
+    fl = load_flight(tmp_path)
+    fl["ground"] = np.array([[-1e7, 0.0], [1e7, 0.0]])
+    gif = animate(tmp_path / "snapshots.h5", tmp_path / "a.gif", flight=fl, title="case, quick")
+    im = Image.open(gif)
+    im.seek(im.n_frames - 1)  # a flight frame
+    rgb = np.asarray(im.convert("RGB")).astype(int)
+    hgt, wid = rgb.shape[:2]
+    x0, y0, w, hh = FLIGHT_AXES
+    inner = rgb[int(hgt * (1 - y0 - hh)) + 2 : int(hgt * (1 - y0)) - 2, int(wid * x0) + 2 :]
+    inner = inner[:, : int(wid * w) - 4]
+    white = np.all(inner >= 250, axis=2).mean()
+    assert white < 0.01  # sky, ground and rock everywhere inside the frame
+
+
+def test_face_results_give_the_end_velocity_and_the_plateau_flag():
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from rockblast.blast import _face_results
+    from rockblast.design import load_design
+
+    d = load_design(Path(__file__).resolve().parents[1] / "examples" / "el_aljibe.toml")
+    t = np.linspace(0.0, 0.06, 601)
+    rising = 20.0 * t / 0.06  # still accelerating at the end of the record: no plateau
+    steady, _ = face_history(t, 12.0, 0.02)
+    hist = {}
+    for name, s in (("fragment_1", rising), ("fragment_2", steady)):
+        hist[name] = np.column_stack([t, np.arange(t.size), 0 * t, 0 * t, 0.6 * s, 0.8 * s])
+    case = SimpleNamespace(
+        monitors={n: SimpleNamespace(kind="cluster", ids=np.arange(7)) for n in hist}
+    )
+    mons = [SimpleNamespace(name=n, history=lambda h=h: h) for n, h in hist.items()]
+    rows = {r["name"]: r for r in _face_results(d, case, mons)}
+    assert rows["fragment_1"]["plateau_found"] is False
+    assert rows["fragment_1"]["end_velocity_m_s"] == pytest.approx(20.0)
+    assert rows["fragment_1"]["end_time_ms"] == pytest.approx(60.0)
+    assert rows["fragment_2"]["plateau_found"] is True
+    assert rows["fragment_2"]["velocity_m_s"] == pytest.approx(12.0, rel=1e-3)
+    assert rows["fragment_2"]["end_velocity_m_s"] == pytest.approx(12.0, rel=1e-6)

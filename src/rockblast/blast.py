@@ -48,13 +48,16 @@ def _monitors(case, every: int):
         else:
             for k, pt in enumerate(np.atleast_2d(ms.points)):
                 label = name if len(ms.points) == 1 else f"{name}_{k}"
-                out.append(PointMonitor(label, pt, fields=("v", "p"), every=every))
+                # gauges: velocity, pressure and the stress tensor (report.gauges)
+                out.append(PointMonitor(label, pt, fields=("v", "p", "stress"), every=every))
     return out
 
 
 def _face_results(design, case, monitors) -> list[dict]:
-    """Steady velocity and response times of every face cluster (Bermejo et al.'s definitions)."""
-    from rockblast.analysis.face import face_response
+    """Steady velocity and response times of every face cluster (Bermejo et al.'s definitions);
+    the speed at the end of the record beside them, the only velocity there is when no
+    plateau was found (``plateau_found`` false: the steady value is the flattest window's)."""
+    from rockblast.analysis.face import face_response, face_speed
 
     rows = []
     centres = design.monitor_points()
@@ -85,6 +88,8 @@ def _face_results(design, case, monitors) -> list[dict]:
                 "response_time_ms": float(r.response_time * 1e3),
                 "first_motion_ms": float(r.first_motion * 1e3),
                 "plateau_found": bool(r.plateau.found),
+                "end_velocity_m_s": float(face_speed(v)[-1]),
+                "end_time_ms": float(t[-1] * 1e3),
                 "particles": int(ms.ids.size),
             }
         )
@@ -140,6 +145,7 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
     frags = identify_fragments(
         f["x"], f["v"], f["mass"], f["rho"], f["damage"], spacing=spacing, mask=rock, ids=f["id"]
     )
+    unbroken = _in_situ(design, frags, x0, spacing)
     toe_x = float(design.bench.face[0][0]) if hasattr(design.bench, "face") else 0.0
     ground = design.run.ground_profile()
     start = initial_centroids(frags, x0, f["mass"]) if frags.n else None
@@ -159,10 +165,45 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
     except ImportError:  # pragma: no cover - report package absent
         pass
     else:
-        save_flight(folder, ho, frags, ground=ground, t_handoff=solver.time, roof=roof)
+        save_flight(
+            folder, ho, frags, ground=ground, t_handoff=solver.time, roof=roof, in_situ=unbroken
+        )
     out = ho.summary()
     out["fragments"]["count"] = int(frags.n)
+    out["fragmentation"] = _fragmentation(frags, unbroken, spacing, design.dimension)
     return out
+
+
+def _in_situ(design, frags, x0, spacing):
+    """In-situ (unbroken) fragments: touching the model's far edges (back, bottom; a
+    heading's roof) or larger than OVERSIZE_FRACTION × the bench height (docs/output.md)."""
+    from rockblast.analysis.fragments import OVERSIZE_FRACTION, in_situ
+
+    edges = [(0, -1), (1, -1)] + ([(1, 1)] if design.bench.kind == "heading" else [])
+    if not frags.n:
+        return np.zeros(0, bool)
+    oversize = OVERSIZE_FRACTION * float(design.bench.height)
+    return in_situ(frags, x0, spacing, edges, oversize=oversize)
+
+
+def _fragmentation(frags, unbroken, spacing, dim) -> dict:
+    """Summary ``fragmentation``: P20/P50/P80 and uniformity of the broken rock (fits above
+    two base particle spacings: one-particle fines share one size), and the size of one
+    base particle (sizes near it are set by the resolution, not by the blast)."""
+    from rockblast.analysis.distribution import broken_rock
+    from rockblast.analysis.fragments import EDGE_SPACINGS, OVERSIZE_FRACTION, equivalent_diameter
+
+    base = float(np.max(spacing))
+
+    out = {
+        "in_situ_rule": f"fragments within {EDGE_SPACINGS:g} particle spacings of the back or "
+        f"bottom edge (a heading's roof) before the blast, or larger than "
+        f"{OVERSIZE_FRACTION:g} x the bench height, are in-situ rock",
+        "single_particle_m": float(equivalent_diameter(base**dim, dim)),
+    }
+    if frags.n < 2:
+        return out
+    return out | broken_rock(frags.size, frags.mass, unbroken, 2.0 * base)
 
 
 def run_blast(
@@ -243,6 +284,7 @@ def run_blast(
         "face": _face_results(design, case, monitors),
     }
     summary.update(_fragments_and_flight(design, solver, case, folder.path, x0))
+    summary.update(_design_outcomes(d))
     profiles = _face_profiles(d, case, folder.path)
     if profiles is not None:
         summary["face_profiles"] = profiles
@@ -252,6 +294,21 @@ def run_blast(
     if report:
         _report(folder, design, summary)
     return summary
+
+
+def _design_outcomes(design) -> dict:
+    """The design's empirical outcomes for the summary: ``kuz_ram`` (analysis.distribution.
+    kuz_ram_of; None for a heading) and ``charge_per_delay_kg`` (the largest charge fired
+    within 8 ms, for the gauges' scaled distance; real hole charges)."""
+    from rockblast.analysis.distribution import kuz_ram_of
+    from rockblast.design import blast_summary
+    from rockblast.empirical.vibration import charge_per_delay
+
+    derived = blast_summary(design)
+    return {
+        "kuz_ram": kuz_ram_of(design, derived),
+        "charge_per_delay_kg": charge_per_delay(derived["charge_mass_kg"], derived["delay_s"]),
+    }
 
 
 def _far_field_summary(sim, res) -> dict:

@@ -62,3 +62,37 @@ def damage_threshold_ppv(tensile_strength, p_wave_speed, youngs_modulus):
     strain ε = PPV/Vp, failing when E ε reaches σt (Persson, Holmberg & Lee, Rock Blasting and
     Explosives Engineering, CRC 1994)."""
     return np.asarray(tensile_strength, float) * p_wave_speed / youngs_modulus
+
+
+#: Charges firing within this window count as one delay (USBM practice, Siskind et al. 1980).
+DELAY_WINDOW_S = 8e-3
+
+
+def charge_per_delay(charge_masses, delays, window=DELAY_WINDOW_S) -> float:
+    """Largest charge W (kg) detonated within any ``window`` (s) of the firing times: the
+    "maximum charge per delay" of the scaled distance (Siskind et al., USBM RI 8507)."""
+    q = np.asarray(charge_masses, float).ravel()
+    t = np.asarray(delays, float).ravel()
+    if q.size == 0 or q.shape != t.shape:
+        raise InputError("charge_masses", q.size, "need one charge per firing time")
+    order = np.argsort(t, kind="stable")
+    q, t = q[order], t[order]
+    end = np.searchsorted(t, t + window * (1 - 1e-12), side="left")
+    csum = np.concatenate([[0.0], np.cumsum(q)])
+    return float(np.max(csum[end] - csum[np.arange(t.size)]))
+
+
+def fit_usbm(scaled, ppv) -> dict:
+    """Site constants K, β of PPV = K SD^(−β) by least squares on log PPV = log K − β log SD
+    (the usual regression of blast-vibration records, Siskind et al. 1980); K in the units
+    of ``ppv``. Returns {"k", "beta", "r2", "n"}; at least two distinct distances."""
+    sd, v = np.asarray(scaled, float).ravel(), np.asarray(ppv, float).ravel()
+    ok = np.isfinite(sd) & np.isfinite(v) & (sd > 0) & (v > 0)
+    if np.unique(sd[ok]).size < 2:
+        raise InputError("scaled_distance", sd.tolist(), "need two distinct distances to fit")
+    x, y = np.log(sd[ok]), np.log(v[ok])
+    slope, intercept = np.polyfit(x, y, 1)
+    resid = y - (intercept + slope * x)
+    tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(resid**2)) / tot if tot > 0 else 1.0
+    return {"k": float(np.exp(intercept)), "beta": float(-slope), "r2": r2, "n": int(ok.sum())}

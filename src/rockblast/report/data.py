@@ -76,12 +76,14 @@ def save_flight(
     shape="sphere",
     thickness=1.0,
     roof=None,
+    in_situ=None,
 ) -> Path:
     """Write ``flight.h5`` from a :class:`rockblast.analysis.HandOff` (pass the same
     ``cd``, ``air_density``, ``shape`` as to :func:`hand_off`, so that the trajectories the
     report redraws land where the hand-off's did). ``fragments``: the
     :class:`~rockblast.analysis.Fragments` at hand-off (for the size distribution).
-    ``roof``: height of a heading's roof, which stopped rising fragments (drawn)."""
+    ``roof``: height of a heading's roof, which stopped rising fragments (drawn).
+    ``in_situ``: bool per fragment, the in-situ rock (analysis.fragments.in_situ)."""
     f = handoff.flight
     ok = f.landing is not None
     n = f.index.size
@@ -110,6 +112,8 @@ def save_flight(
         # fragment of every particle at hand-off (snapshot order; −1: none), so the flown
         # mass can be traced back to the SPH particles
         data["fragment_label"] = np.asarray(fragments.label, np.int64)
+    if in_situ is not None:  # per fragment: in-situ rock, left out of the size curve
+        data["fragment_in_situ"] = np.asarray(in_situ, bool).astype(np.int8)
     path = Path(folder) / FLIGHT
     write_tree_file(path, data, attrs={"format": "rockblast-flight-1"})
     return path
@@ -123,6 +127,8 @@ def load_flight(folder) -> dict | None:
     data = read_tree_file(path)
     if "landed" in data:
         data["landed"] = np.asarray(data["landed"]).astype(bool)
+    if "fragment_in_situ" in data:
+        data["fragment_in_situ"] = np.asarray(data["fragment_in_situ"]).astype(bool)
     return data
 
 

@@ -10,24 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from rockblast.analysis.face import fit_velocity_height
+from rockblast.report.canvas import DPI, VERTICAL, _save, new_figure
 
-DPI = 120
 MAX_POINTS = 150_000  # particles drawn per map panel (a random subset beyond this)
-
-
-def new_figure(size=(6.4, 4.4), rows=1, cols=1, **kw):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig, fig.subplots(rows, cols, squeeze=False, **kw)
-
-
-def _save(fig, path):
-    if path is not None:
-        fig.savefig(path, dpi=DPI)
-    return fig
 
 
 def quadratic_text(fit) -> str:
@@ -116,10 +101,20 @@ def plot_response_burden(
 
 
 def plot_velocity_history(
-    t, v, path=None, steady=None, first_motion=None, response=None, name="cluster"
+    t,
+    v,
+    path=None,
+    steady=None,
+    first_motion=None,
+    response=None,
+    name="cluster",
+    plateau_found=True,
+    title=None,
 ):
     """A cluster's mean speed |v| against time (ms) with its steady value, first motion and
-    99 % time marked (s; as the analysis found them)."""
+    99 % time marked (s; as the analysis found them). ``plateau_found`` False: the "steady"
+    value is only the flattest window's mean; the figure says so and marks the speed at the
+    end of the record instead."""
     t = np.asarray(t, float)
     v = np.asarray(v, float)
     s = np.linalg.norm(v, axis=1) if v.ndim == 2 else v
@@ -127,8 +122,12 @@ def plot_velocity_history(
     ax = ax[0, 0]
     ax.plot(1e3 * t, s, color="C0", lw=1.2, label=f"{name}: mean speed")
     if steady is not None and np.isfinite(steady):
-        ax.axhline(steady, color="k", ls="--", lw=1, label=f"steady {steady:.2f} m/s")
-        ax.axhline(0.99 * steady, color="0.5", ls=":", lw=1, label="99 % of steady")
+        what = "steady" if plateau_found else "no plateau: flattest window"
+        ax.axhline(steady, color="k", ls="--", lw=1, label=f"{what} {steady:.2f} m/s")
+        if plateau_found:
+            ax.axhline(0.99 * steady, color="0.5", ls=":", lw=1, label="99 % of steady")
+    if not plateau_found and s.size:
+        ax.plot(1e3 * t[-1], s[-1], "o", color="C3", label=f"end of record {s[-1]:.2f} m/s")
     if first_motion is not None and np.isfinite(first_motion):
         ax.axvline(
             1e3 * first_motion, color="C2", lw=1, label=f"first motion {1e3 * first_motion:.1f} ms"
@@ -139,7 +138,8 @@ def plot_velocity_history(
     ax.set_ylabel("speed (m/s)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    ax.set_title(f"Velocity history of {name}")
+    head = title or f"Velocity history of {name}"
+    ax.set_title(head if plateau_found else f"{head}\n(no steady plateau in the record)")
     return _save(fig, path)
 
 
@@ -179,7 +179,14 @@ def _subset(n, max_points, seed=0):
     return np.sort(np.random.default_rng(seed).choice(n, max_points, replace=False))
 
 
-def plot_maps(snapshots, path=None, fields=("speed", "damage"), limits=None, max_points=MAX_POINTS):
+def plot_maps(
+    snapshots,
+    path=None,
+    fields=("speed", "damage"),
+    limits=None,
+    max_points=MAX_POINTS,
+    title=None,
+):
     """Particle positions coloured by ``fields`` (columns) at each snapshot (rows), equal
     aspect. ``snapshots``: dicts as :func:`rockblast.io.hdf5.read_snapshot` returns.
     Speed colours run to the 99th percentile over all panels (the detonation products'
@@ -217,119 +224,25 @@ def plot_maps(snapshots, path=None, fields=("speed", "damage"), limits=None, max
                 fontsize=9,
             )
             ax.set_xlabel("x (m)")
-            ax.set_ylabel("y (m)")
+            ax.set_ylabel(VERTICAL)
         fig.colorbar(sc, ax=axes[:, j], shrink=0.8, label="speed (m/s)" if f == "speed" else f)
+    if title:
+        fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 
-def trajectories(start, velocity, k, time_of_flight, end=None, points=200, g=9.81):
-    """Flight paths, a list of (m, 2) arrays from launch to landing, under gravity and drag
-    (:func:`rockblast.ballistics.states_at`, all fragments on one time grid up to the
-    longest flight); each path ends at its landing point ``end`` (n, 2) when given, else at
-    the state interpolated at its time of flight."""
-    from rockblast.ballistics import states_at
-
-    start, velocity = np.atleast_2d(start), np.atleast_2d(velocity)
-    tof = np.asarray(time_of_flight, float)
-    if tof.size == 0:
-        return []
-    grid = np.linspace(0.0, float(tof.max()), points)
-    st = states_at(start, velocity, np.asarray(k, float), grid, g=g)[:, :, :2]
-    out = []
-    for i in range(len(start)):
-        m = int(np.searchsorted(grid, tof[i], side="left"))
-        last = (
-            np.asarray(end[i], float)
-            if end is not None
-            else np.array([np.interp(tof[i], grid, st[i, :, a]) for a in (0, 1)])
-        )
-        out.append(np.vstack([st[i, :m], last]))
-    return out
-
-
-def plot_trajectories(
-    start,
-    velocity,
-    k,
-    time_of_flight,
-    path=None,
-    landed=None,
-    ground=None,
-    reference=0.0,
-    n_max=150,
-    end=None,
-    title=None,
-    roof=None,
-):
-    """Flyrock paths from launch to landing (the ``n_max`` that land farthest from
-    ``reference``), the ground profile (points (k, 2)), a heading's roof (height) and the
-    landing points."""
-    start, velocity = np.atleast_2d(start), np.atleast_2d(velocity)
-    tof = np.asarray(time_of_flight, float)
-    landed = np.ones(len(tof), bool) if landed is None else np.asarray(landed, bool)
-    idx = np.flatnonzero(landed & np.isfinite(tof))
-    fig, ax = new_figure((7.2, 4.0))
-    ax = ax[0, 0]
-    if idx.size:
-        paths = trajectories(
-            start[idx],
-            velocity[idx],
-            np.asarray(k)[idx],
-            tof[idx],
-            None if end is None else np.asarray(end)[idx],
-        )
-        ends = np.array([p[-1] for p in paths])
-        far = np.argsort(-(ends[:, 0] - reference))[:n_max]
-        for i in far:
-            ax.plot(paths[i][:, 0], paths[i][:, 1], color="C0", lw=0.6, alpha=0.6)
-        ax.plot(ends[far, 0], ends[far, 1], ".", color="C3", ms=3, label="landing")
-        xs = np.concatenate([paths[i][:, 0] for i in far])
-        xr = (min(xs.min(), reference), xs.max())
-    else:
-        xr = (reference - 1.0, reference + 1.0)
-    if ground is not None:
-        gp = np.asarray(ground, float)
-        gp = gp[(gp[:, 0] > xr[0] - 1e5) & (gp[:, 0] < xr[1] + 1e5)]
-        ax.plot(
-            np.clip(gp[:, 0], xr[0] - 5, xr[1] + 5), gp[:, 1], color="0.3", lw=1.5, label="ground"
-        )
-    if roof is not None:
-        ax.axhline(float(roof), color="0.45", lw=1.5, ls="--", label="roof")
-    ax.set_xlim(xr[0] - 2, xr[1] + 2)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(
-        title or f"Flyrock trajectories ({min(idx.size, n_max)} of {len(tof)} flown fragments)"
-    )
-    return _save(fig, path)
-
-
-def plot_pile(x, height, path=None, ground=None, slope=None, title=None):
-    """Muck-pile height against distance; ``ground`` (same x) adds the ground elevation
-    (the surface is then ground + height); ``slope``: a summary ``pile`` dict to annotate
-    (slope_deg, range_m)."""
-    x, h = np.asarray(x, float), np.asarray(height, float)
-    g = np.zeros_like(x) if ground is None else np.asarray(ground, float)
-    fig, ax = new_figure((7.2, 3.4))
-    ax = ax[0, 0]
-    ax.fill_between(x, g, g + h, step="mid", color="C1", alpha=0.6, label="pile")
-    ax.plot(x, g, color="0.3", lw=1, label="ground")
-    text = []
-    if slope and slope.get("slope_deg") is not None:
-        text.append(f"slope {slope['slope_deg']:.1f}°")
-    if slope and slope.get("range_m") is not None:
-        text.append(f"range {slope['range_m']:.1f} m")
-    ax.set_xlabel("distance x (m)")
-    ax.set_ylabel("elevation (m)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(title or ("Muck pile" + (f" ({', '.join(text)})" if text else "")))
-    return _save(fig, path)
-
+# The flight figures live in report/flight_figures.py (this module stays short); they are
+# re-exported here, where they have always been imported from.
+from rockblast.report.flight_figures import (  # noqa: E402  (after this module's own)
+    ground_line,
+    plot_pile,
+    plot_trajectories,
+    trajectories,
+)
 
 __all__ = [
+    "VERTICAL",
+    "ground_line",
     "marker_area",
     "new_figure",
     "particle_spacing",

@@ -19,6 +19,8 @@ import numpy as np
 from rockblast.analysis.face import compare, fit_velocity_height
 from rockblast.report import figures as fg
 from rockblast.report.data import load_flight, pile_from, read_clusters
+from rockblast.report.fragmentation import distribution_figure, fragmentation_lines
+from rockblast.report.gauges import report_section as _gauges
 from rockblast.report.references import FaceReference, references_for
 
 FIGURES = (
@@ -31,6 +33,8 @@ FIGURES = (
     "trajectories",
     "pile",
     "animation",
+    "gauges",
+    "ppv",
 )
 #: A rockblast face cluster matches a reference row when their heights differ by less (m).
 HEIGHT_TOL = 0.05
@@ -42,8 +46,17 @@ def _num(x) -> float:
 
 def _face(summary) -> dict[str, np.ndarray]:
     rows = summary.get("face") or []
-    keys = ("height_m", "burden_m", "velocity_m_s", "response_time_ms", "first_motion_ms")
+    keys = (
+        "height_m",
+        "burden_m",
+        "velocity_m_s",
+        "response_time_ms",
+        "first_motion_ms",
+        "end_velocity_m_s",
+        "end_time_ms",
+    )
     out = {k: np.array([_num(r.get(k)) for r in rows]) for k in keys}
+    out["plateau_found"] = [bool(r.get("plateau_found", True)) for r in rows]
     out["name"] = [str(r.get("name", i + 1)) for i, r in enumerate(rows)]
     out["t_ref_s"] = np.array([_num(r.get("t_ref_s", 0.0)) for r in rows])
     return out
@@ -182,18 +195,36 @@ def comparison_section(face, reference: FaceReference, bench_height) -> list[str
 
 
 def _face_table(face) -> list[str]:
+    """The face clusters; v0 is the steady (plateau) velocity, and where no plateau was
+    found it is only the flattest window's mean: marked, with the speed at the end of the
+    record beside it."""
     lines = [
-        "| cluster | height m | burden m | v0 m/s | 99 % time ms | first motion ms |",
-        "|---|---|---|---|---|---|",
+        "| cluster | height m | burden m | v0 m/s | plateau | v at end m/s | 99 % time ms "
+        "| first motion ms |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for k, name in enumerate(face["name"]):
+        found = face["plateau_found"][k]
         lines.append(
             f"| {name} | {_fmt(face['height_m'][k])} | {_fmt(face['burden_m'][k])} | "
-            f"{_fmt(face['velocity_m_s'][k])} | "
+            f"{_fmt(face['velocity_m_s'][k])}{'' if found else ' ⚠'} | "
+            f"{'yes' if found else '**no**'} | {_fmt(face['end_velocity_m_s'][k])} | "
             f"{_fmt(face['response_time_ms'][k], '.1f')} | "
             f"{_fmt(face['first_motion_ms'][k], '.1f')} |"
         )
-    return lines + [""]
+    lines.append("")
+    flat = [n for n, f in zip(face["name"], face["plateau_found"], strict=True) if not f]
+    if flat:
+        end = np.nanmax(face["end_time_ms"]) if np.isfinite(face["end_time_ms"]).any() else None
+        lines += [
+            f"⚠ No steady plateau in the record of {', '.join(flat)}: their v0 is the mean "
+            "of the flattest window, not a steady velocity (the face was still accelerating "
+            "or slowing); the speed at the end of the record"
+            + (f" ({end:.1f} ms)" if end is not None else "")
+            + " is given beside it, and their 99 % times refer to that window.",
+            "",
+        ]
+    return lines
 
 
 def _resolution(summary, design):
@@ -302,6 +333,7 @@ def write_report(
     kuz_ram=None,
     cluster=None,
     map_times=None,
+    site=None,
 ) -> Path:
     """Write ``report.md`` (and its PNG figures, the GIF) into the run ``folder``.
 
@@ -310,7 +342,9 @@ def write_report(
     ``kuz_ram``: {"x50", "n"[, "xmax"]} (m) for the size-distribution plot (default
     ``summary["kuz_ram"]``). ``cluster``: the face cluster whose history is drawn
     (default: the middle one). ``map_times`` (s): times of the velocity and damage maps
-    (default: the reference's, e.g. 30 and 60 ms for El Aljibe; else mid-run and end)."""
+    (default: the reference's, e.g. 30 and 60 ms for El Aljibe; else mid-run and end).
+    ``site``: the site's vibration law {"k" (mm/s), "beta"[, "alpha"]} drawn beside the
+    gauges' PPV fit (report.gauges.plot_ppv)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     name = (
@@ -322,6 +356,7 @@ def write_report(
     )
     face, made, missing = _face(summary), [], []
     want = set(figures)
+    tag = f"{name}, preset {summary.get('preset') or 'default'}"
 
     def figure(key, title, make, name=None):
         if key not in want:
@@ -353,7 +388,12 @@ def write_report(
         lambda p: (
             bool(has.any() and bench_h)
             and fg.plot_velocity_height(
-                face["height_m"][has], face["velocity_m_s"][has], bench_h, p, ref
+                face["height_m"][has],
+                face["velocity_m_s"][has],
+                bench_h,
+                p,
+                ref,
+                title=f"Face velocity versus height ({tag})",
             )
             is not None
         ),
@@ -364,7 +404,12 @@ def write_report(
         lambda p: (
             bool(has.any())
             and fg.plot_response_burden(
-                face["burden_m"], face["response_time_ms"], p, ref, face["first_motion_ms"]
+                face["burden_m"],
+                face["response_time_ms"],
+                p,
+                ref,
+                face["first_motion_ms"],
+                title=f"Response time versus burden ({tag})",
             )
             is not None
         ),
@@ -372,34 +417,43 @@ def write_report(
     figure(
         "velocity_history",
         "Velocity history of one face cluster",
-        lambda p: _history(folder, face, cluster, p),
+        lambda p: _history(folder, face, cluster, p, tag),
     )
     figure(
-        "face_profiles", "Face profiles over time", lambda p: _face_profiles(summary, bench_h, p)
+        "face_profiles",
+        "Face profiles over time",
+        lambda p: _face_profiles(summary, bench_h, p, tag),
     )
     lines += made + [""]
     made.clear()
     lines += ["## Fields, fragments, throw and flyrock", "", *_ballistics(summary, design)]
+    lines += fragmentation_lines(summary)
     flight = load_flight(folder)
     figure(
         "maps",
         "Velocity magnitude and damage maps",
         lambda p: _maps(
-            folder, map_times if map_times is not None else ref.map_times_s if ref else (), p
+            folder, map_times if map_times is not None else ref.map_times_s if ref else (), p, tag
         ),
     )
     figure(
         "distribution",
         "Fragment size distribution",
-        lambda p: _distribution(
-            flight, kuz_ram or summary.get("kuz_ram"), _resolution(summary, design)[1], p
+        lambda p: distribution_figure(
+            flight, kuz_ram or summary.get("kuz_ram"), _resolution(summary, design)[1], p, tag
         ),
     )
-    figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p))
-    figure("pile", "Muck-pile profile", lambda p: _pile(summary, folder, flight, p))
+    figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p, tag, design))
+    figure("pile", "Muck-pile profile", lambda p: _pile(summary, folder, flight, p, tag))
     figure(
-        "animation", "Animation of the blast", lambda p: _animation(folder, flight, p), "blast.gif"
+        "animation",
+        "Animation of the blast",
+        lambda p: _animation(folder, flight, p, tag),
+        "blast.gif",
     )
+    lines += made + [""]
+    made.clear()
+    lines += _gauges(folder, summary, design, want, figure, site, tag)
     lines += made + [""]
     if missing:
         lines += ["Figures left out:", "", *[f"- {m}" for m in missing], ""]
@@ -408,16 +462,16 @@ def write_report(
     return path
 
 
-def _animation(folder, flight, path):
+def _animation(folder, flight, path, tag=""):
     from rockblast.report.animation import animate
 
     if not (folder / "snapshots.h5").is_file():
         return False
-    animate(folder / "snapshots.h5", path, flight=flight)
+    animate(folder / "snapshots.h5", path, flight=flight, title=tag)
     return True
 
 
-def _face_profiles(summary, bench_height, path):
+def _face_profiles(summary, bench_height, path, tag=""):
     from rockblast.report.profiles import plot_face_profiles
 
     prof = summary.get("face_profiles")
@@ -432,21 +486,24 @@ def _face_profiles(summary, bench_height, path):
         },
         path,
         bench_height=bench_height,
+        title=f"Face profiles over time ({tag})",
     )
     return True
 
 
-def _maps(folder, times, path):
+def _maps(folder, times, path, tag=""):
     snaps = _map_snapshots(folder, times)
     if not snaps:
         return False
-    fg.plot_maps(snaps, path)
+    fg.plot_maps(snaps, path, title=tag)
     return True
 
 
-def _trajectories(flight, path):
+def _trajectories(flight, path, tag="", design=None):
     if flight is None or len(flight.get("start", [])) == 0:
         return False
+    n = len(flight["time_of_flight"])
+    shown = min(int(np.count_nonzero(flight["landed"])), 150)
     fg.plot_trajectories(
         flight["start"],
         flight["velocity"],
@@ -457,11 +514,13 @@ def _trajectories(flight, path):
         flight.get("ground"),
         end=flight["end"],
         roof=flight.get("roof"),
+        title=f"Flyrock trajectories, {tag} ({shown} of {n} flown fragments)",
+        bench=None if design is None else design.rock_outline(),
     )
     return True
 
 
-def _pile(summary, folder, flight, path):
+def _pile(summary, folder, flight, path, tag=""):
     pile = pile_from(summary, folder)
     if pile is None:
         return False
@@ -470,11 +529,20 @@ def _pile(summary, folder, flight, path):
         if flight is not None and "pile_x" in flight and len(flight["pile_x"]) == len(pile[0])
         else None
     )
-    fg.plot_pile(*pile, path, ground=ground, slope=summary.get("pile"))
+    fg.plot_pile(
+        *pile, path, ground=ground, slope=summary.get("pile"), title=_pile_title(summary, tag)
+    )
     return True
 
 
-def _history(folder, face, cluster, path):
+def _pile_title(summary, tag):
+    p = summary.get("pile") or {}
+    text = [f"slope {p['slope_deg']:.1f}°"] if p.get("slope_deg") is not None else []
+    text += [f"range {p['range_m']:.1f} m"] if p.get("range_m") is not None else []
+    return f"Muck pile, {tag}" + (f" ({', '.join(text)})" if text else "")
+
+
+def _history(folder, face, cluster, path, tag=""):
     hist = read_clusters(folder)
     names = [n for n in face["name"] if n in hist]
     if not names:
@@ -491,25 +559,7 @@ def _history(folder, face, cluster, path):
         t0 + 1e-3 * face["first_motion_ms"][k],
         t0 + 1e-3 * face["response_time_ms"][k],
         name,
+        plateau_found=face["plateau_found"][k],
+        title=f"Velocity history of {name} ({tag})",
     )
-    return True
-
-
-def _distribution(flight, kuz_ram, spacing, path):
-    from rockblast.analysis.distribution import fit_rosin_rammler, fit_swebrec, plot_distribution
-    from rockblast.errors import InputError
-
-    if flight is None or "fragment_size" not in flight:
-        return False
-    x, m = flight["fragment_size"], flight["fragment_mass"]
-    if np.count_nonzero(x > 0) < 2:
-        return "fewer than two fragments"
-    fits = []
-    for fit in (fit_rosin_rammler, fit_swebrec):
-        try:
-            # one-particle fines all share one size: fit above two particle spacings
-            fits.append(fit(x, m, min_size=2.0 * spacing))
-        except InputError:
-            pass
-    plot_distribution(x, m, path, fits=fits, kuz_ram=kuz_ram)
     return True

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockblast.report.figures import _save, new_figure
+from rockblast.report.canvas import VERTICAL, _save, new_figure
 
 
 def plot_face_profiles(history: dict, path=None, bench_height=None, title=None):
@@ -20,7 +20,7 @@ def plot_face_profiles(history: dict, path=None, bench_height=None, title=None):
     if bench_height is not None:
         ax.axhline(bench_height, color="0.5", lw=0.6, ls=":")
     ax.set_xlabel("face position x (m)")
-    ax.set_ylabel("height z (m)")
+    ax.set_ylabel(VERTICAL)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, title="time")
     ax.set_title(title or "Face profiles over time")
