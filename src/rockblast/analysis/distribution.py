@@ -179,7 +179,7 @@ def broken_rock(sizes, masses, in_situ, min_size=0.0) -> dict:
         out[f"p{round(100 * q)}_m"] = float(v)
     if not resolved(x[keep], m[keep], min_size):
         out["fit_note"] = (
-            f"not fitted: less than half of the broken mass is coarser than {min_size:g} m "
+            f"not fitted: less than half of the broken mass is coarser than {min_size:.3g} m "
             "(a few particles): the sizes are set by the resolution"
         )
         return out
@@ -236,7 +236,8 @@ def plot_distribution(
         ms=6,
         label="P20/P50/P80 " + " / ".join(f"{100 * v:.3g}" for v in pq) + " cm",
     )
-    lo, hi = x[min(np.searchsorted(p, 0.005), x.size - 1)], x.max()  # skip a long fine tail
+    # skip a long fine tail; a little room beyond the largest fragment shows its step to 100 %
+    lo, hi = x[min(np.searchsorted(p, 0.005), x.size - 1)], 1.3 * x.max()
     if kuz_ram is not None:
         lo, hi = min(lo, 0.1 * kuz_ram["x50"]), max(hi, 3 * kuz_ram["x50"])
     grid = np.geomspace(lo, hi, 200)

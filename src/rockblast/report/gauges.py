@@ -242,6 +242,12 @@ def report_section(folder, summary, design, want, figure, site, tag) -> list[str
                     f"; site: K {site['k']:g} mm/s, β {site['beta']:g}."
                     if site
                     else "; no site constants given."
+                )
+                + (
+                    " A 2D section spreads the wave cylindrically (∝ R^−½ before damping): "
+                    "its β is not a 3D site's."
+                    if design.dimension == 2
+                    else ""
                 ),
                 "",
             ]
