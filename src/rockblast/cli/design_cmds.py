@@ -136,7 +136,7 @@ def check(design: str, preset: str | None, as_json: bool) -> None:
 def with_section_charge(design, summary: dict) -> dict:
     """The summary with the 2D charge scaling, the modelled section charge and the real
     row's (design.checks.section_charge); its warnings join the summary's."""
-    from rockblast.design.checks import section_charge
+    from rockblast.design.scaling import section_charge
 
     extra = section_charge(design, summary)
     warns = extra.pop("warnings", [])
