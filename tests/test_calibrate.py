@@ -35,12 +35,13 @@ def fake_run_blast(design, *, preset=None, output, progress=False, overrides=Non
     lib = design.materials.library
     k = get_material(design.holes[0].charge.explosive, lib).eos.E0 / E0
     ft = get_material(design.rock.material, lib).strength.ft_star
-    hs = [m.face_height for m in design.monitors]
+    face = [m for m in design.monitors if m.kind == "cluster"]  # not the gauges
+    hs = [m.face_height for m in face]
     v, t = outcome(k, ft, hs)
     summary = {
         "face": [
             {"name": m.name, "height_m": h, "velocity_m_s": float(a), "response_time_ms": float(b)}
-            for m, h, a, b in zip(design.monitors, hs, v, t, strict=True)
+            for m, h, a, b in zip(face, hs, v, t, strict=True)
         ],
         "particles": 1,
         "steps": 1,

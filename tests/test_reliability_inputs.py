@@ -409,6 +409,7 @@ def test_calibrate_without_a_comparable_run_finds_no_optimum(tmp_path, monkeypat
                 "response_time_ms": None,
             }
             for m in design.monitors
+            if m.kind == "cluster"
         ]
         return write_summary(output, {"face": face, "particles": 1, "steps": 1, "wall_s": 0.0})
 
