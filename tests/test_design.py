@@ -22,6 +22,7 @@ from rockblast.design import (
     InertDeck,
     JointSet,
     Layer,
+    PointMonitor,
     Primer,
     Resolution,
     RockMass,
@@ -331,6 +332,15 @@ def test_design_in_code_equals_file_and_round_trips():
         monitors=[
             ClusterMonitor(kind="cluster", name=f"fragment_{k + 1}", face_height=y, radius=0.1)
             for k, y in enumerate([9.72, 7.56, 6.52, 4.97, 3.02])
+        ]
+        + [
+            PointMonitor(name=f"gauge_{n}", position=p)
+            for n, p in (
+                ("back_2m", [-8.5, 6.0]),
+                ("back_4m", [-10.5, 6.0]),
+                ("back_5m", [-12.0, 6.0]),
+                ("below_2m", [-5.0, -3.0]),
+            )
         ],
     )
     assert code == f

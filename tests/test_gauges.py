@@ -80,7 +80,7 @@ def test_gauges_of_a_synthetic_run_give_back_their_law(tmp_path):
     d = load_design(ROOT / "examples" / "el_aljibe.toml")
     w = 95.0  # kg per delay
     want = _gauge_folder(tmp_path, d, w)
-    assert set(want) == {"gauge_back_4m", "gauge_back_8m", "gauge_back_12m", "gauge_below_5m"}
+    assert set(want) == {"gauge_back_2m", "gauge_back_4m", "gauge_back_5m", "gauge_below_2m"}
     hist = gg.read_gauges(tmp_path)
     assert set(hist) == set(want)
     rows = gg.ppv_table(hist, gg.gauge_positions(d), d, w)
@@ -118,4 +118,4 @@ def test_report_has_the_gauge_section(tmp_path):
     assert "## Gauges" in text
     assert f"PPV = {K:.4g} (R/√W)^−{BETA:.3g} mm/s" in text
     assert "![Gauge histories](gauges.png)" in text and "(ppv.png)" in text
-    assert "| gauge_back_8m |" in text
+    assert "| gauge_back_4m |" in text

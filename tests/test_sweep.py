@@ -174,6 +174,7 @@ def fake_run_blast(design, *, preset=None, output, progress=False, overrides=Non
                 "first_motion_ms": 10.0,
             }
             for m in design.monitors
+            if m.kind == "cluster"
         ],
         "throw_m": 5.0 + 100.0 * dt,
         "flyrock": {"max_distance_m": 50.0 + 200 * dt, "max_speed_m_s": 30.0},
