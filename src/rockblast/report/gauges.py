@@ -133,6 +133,11 @@ def fit_table(rows) -> dict | None:
         return None
 
 
+def _exponent(beta: float) -> str:
+    """The exponent −β of a fit as text, "−1.6" (or "+0.4" where PPV grew with distance)."""
+    return f"{-beta:+.3g}".replace("-", "−")
+
+
 def _pick(names, n=MAX_DRAWN):
     if len(names) <= n:
         return list(names)
@@ -191,7 +196,7 @@ def plot_ppv(rows, fit=None, path=None, charge_per_delay=None, site=None, title=
             fit["k"] * grid ** -fit["beta"],
             "-",
             color="C0",
-            label=f"fit PPV = {fit['k']:.4g} SD^−{fit['beta']:.3g} (R² {fit['r2']:.2f})",
+            label=f"fit PPV = {fit['k']:.4g} SD^{_exponent(fit['beta'])} (R² {fit['r2']:.2f})",
         )
     law, what = (site, "site") if site is not None else (GENERIC_HP, "generic H–P")
     if law is not None and (charge_per_delay or "alpha" not in law):
@@ -236,7 +241,7 @@ def report_section(folder, summary, design, want, figure, site, tag) -> list[str
         ]
         if fit is not None:
             lines += [
-                f"USBM fit of the gauges: PPV = {fit['k']:.4g} (R/√W)^−{fit['beta']:.3g} "
+                f"USBM fit of the gauges: PPV = {fit['k']:.4g} (R/√W)^{_exponent(fit['beta'])} "
                 f"mm/s (R² {fit['r2']:.2f}, {fit['n']} gauges in the rock mass)"
                 + (
                     f"; site: K {site['k']:g} mm/s, β {site['beta']:g}."
