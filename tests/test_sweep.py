@@ -54,6 +54,7 @@ face_angle = "80 deg"
 floor_in_front = "10 m"
 rock_behind = "15 m"
 rock_below = "6 m"
+charge_scaling = "slot"
 [rock]
 material = "el_aljibe_rock"
 [resolution]
@@ -173,6 +174,7 @@ def fake_run_blast(design, *, preset=None, output, progress=False, overrides=Non
                 "first_motion_ms": 10.0,
             }
             for m in design.monitors
+            if m.kind == "cluster"
         ],
         "throw_m": 5.0 + 100.0 * dt,
         "flyrock": {"max_distance_m": 50.0 + 200 * dt, "max_speed_m_s": 30.0},

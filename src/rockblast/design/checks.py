@@ -47,6 +47,8 @@ def _dimensions(d) -> list[InputError]:
             )
         )
 
+    errs += _charge_scaling(d)
+
     def need(path, point):
         if point is not None and len(point) != dim:
             errs.append(InputError(path, point, f"expected {dim} coordinates for a {dim}D design"))
@@ -83,6 +85,33 @@ def _dimensions(d) -> list[InputError]:
         for key in ("position", "start", "end"):
             need(f"monitors[{i}].{key}", getattr(m, key, None))
     return errs
+
+
+def _charge_scaling(d) -> list[InputError]:
+    """A 2D section stands for a row of holes: by default its charge is the row's real one,
+    ρπd²/(4S) per metre of thickness, which needs the hole spacing S."""
+    b = d.bench
+    if d.dimension == 2 and b.charge_scaling is None and b.spacing is None:
+        return [
+            InputError(
+                "bench.charge_scaling",
+                None,
+                "a 2D section stands for a row of holes: give bench.spacing (the hole "
+                "spacing along the row; the section then holds the row's real charge, "
+                "charge_scaling = 'equivalent_energy', the default) or state "
+                "charge_scaling = 'slot' (the whole hole's charge in a slot along the row, "
+                "about 4S/(πd) times the row's charge)",
+            )
+        ]
+    if d.dimension == 3 and b.charge_scaling == "equivalent_energy":
+        return [
+            InputError(
+                "bench.charge_scaling",
+                b.charge_scaling,
+                "applies to 2D plane-strain sections (a 3D design models the holes themselves)",
+            )
+        ]
+    return []
 
 
 def _holes(d) -> list[InputError]:
