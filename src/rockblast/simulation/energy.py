@@ -39,8 +39,8 @@ from __future__ import annotations
 import numpy as np
 
 from rockblast.materials.layout import EOS_JWL
+from rockblast.materials.table import SHEAR
 from rockblast.sph.state import FIXED, GHOST, VISCOUS
-from rockblast.sph.table import SHEAR
 
 COLUMNS = (
     "time_s",
