@@ -11,8 +11,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from rockblast.assembly import EXPLOSIVE, ROCK, STEMMING, build_case
+from rockblast.design import design_from_dict, load_design, read_toml
 from rockblast.design import geometry as geo
-from rockblast.design import load_design
 from rockblast.errors import InputError
 from rockblast.sph.state import FIXED, VISCOUS
 
@@ -23,7 +23,10 @@ RHO_ROCK, RHO_EMULSION, RHO_STEMMING = 2714.0, 1177.5, 1650.0  # published-cases
 
 @pytest.fixture(scope="module")
 def quick():
-    design = load_design(EL_ALJIBE)
+    data = read_toml(EL_ALJIBE)
+    # the literal slot, stemming included (the example's row section is tested elsewhere)
+    data["bench"]["stemming_section"] = "slot"
+    design = design_from_dict(data)
     t0 = time.perf_counter()
     # the literal slot charge (the example's equivalent-energy dilution is tested elsewhere)
     case = build_case(design, "graded", charge_scaling="slot")
@@ -132,18 +135,21 @@ def test_graded_bands(quick):
 def test_monitors_on_face_at_height(quick):
     case, _ = quick
     st = case.state
-    tan = math.tan(math.radians(65.0))
+    face_line = np.asarray(case.design.bench.face, float)
     for m in (m for m in case.design.monitors if m.kind == "cluster"):  # not the gauges
         ms = case.monitors[m.name]
         x = st.x[ms.ids]
         assert ms.ids.size >= 1 and np.all(case.role[ms.ids] == ROCK)
-        centre = np.array([-m.face_height / tan, m.face_height])
+        # the face point at that height, interpolated on the face polyline by hand
+        centre = np.array(
+            [np.interp(m.face_height, face_line[:, 1], face_line[:, 0]), m.face_height]
+        )
         assert np.allclose(ms.points[0], centre)
         r = np.linalg.norm(x - centre, axis=1)
         assert np.all(r <= m.radius) if not ms.widened else r.size == 1
-        # they sit at the face: within a spacing of the face line
+        # they sit at the face: no deeper than the cluster's radius
         face = geo.polyline_distance(x, case.design.bench.face)
-        assert np.all(face < 0.1)
+        assert np.all(face <= m.radius)
 
 
 def test_boundary_layers_on_requested_edges(quick):

@@ -35,6 +35,7 @@ from rockblast.design import (
     load_design,
     read_toml,
 )
+from rockblast.design.derived import point_burden
 from rockblast.errors import InputError, InputErrors
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -100,46 +101,89 @@ def test_el_aljibe_charge_per_metre_and_mass():
     assert s["powder_factor_kg_m3"][0] == pytest.approx(q * 10.4 / volume, rel=1e-9)
 
 
+def _planar_el_aljibe():
+    """El Aljibe with the planar 65 deg face and the collar at x = -7.80 m it had before
+    the face was built through the measured burdens: a face whose burden has a closed form."""
+    data = read_toml(EL_ALJIBE)
+    data["bench"].pop("face_profile")
+    data["bench"]["face_angle"] = "65 deg"
+    data["holes"][0]["collar"] = ["-7.80 m", "11.6 m"]
+    return design_from_dict(data)
+
+
 def test_el_aljibe_hole_geometry():
     d = load_design(EL_ALJIBE)
     h = d.holes[0]
     i = math.radians(11.5)
+    x_c = -7.402
     assert h.subdrill == pytest.approx(12.9 * math.cos(i) - 11.6, abs=1e-12)
-    bottom = np.array([-7.8 + 12.9 * math.sin(i), 11.6 - 12.9 * math.cos(i)])
+    bottom = np.array([x_c + 12.9 * math.sin(i), 11.6 - 12.9 * math.cos(i)])
     np.testing.assert_allclose(h.bottom_point(), bottom, atol=1e-12)
     pp = d.primer_positions()
     np.testing.assert_allclose(pp["position"][0], bottom, atol=1e-12)
     assert pp["delay"][0] == 0.0
     seg = h.charge_segments()[0]
-    np.testing.assert_allclose(seg.start, [-7.8 + 2.5 * math.sin(i), 11.6 - 2.5 * math.cos(i)])
-    crest = np.array([-11.6 / math.tan(math.radians(65.0)), 11.6])
-    np.testing.assert_allclose(d.bench.crest, crest)
-    for name, y in (("fragment_1", 9.72), ("fragment_5", 3.02)):
-        np.testing.assert_allclose(d.monitor_points()[name], [-y / math.tan(math.radians(65)), y])
+    np.testing.assert_allclose(seg.start, [x_c + 2.5 * math.sin(i), 11.6 - 2.5 * math.cos(i)])
+    np.testing.assert_allclose(d.bench.crest, [-5.191, 11.6])
 
 
-def test_el_aljibe_burden_column_of_the_paper():
+def test_el_aljibe_face_carries_the_measured_burdens():
     """published-cases.md §1: burden 2.47, 3.30, 3.40, 3.83, 4.10 m at heights 9.72 ... 3.02 m.
 
-    The real face is not planar: the best straight line through the table leaves residuals
-    up to 0.17 m, so no planar face can match it closer; 0.2 m is that bound plus rounding.
+    The burden of a face point is its distance to the borehole axis (design.derived.
+    point_burden), the one definition that builds the face and reports the clusters. The
+    distance is recomputed here from the hole's collar and inclination: for a line through
+    c with unit direction u, |(p - c) x u|. The face points are rounded to 1 mm.
     """
     heights = np.array([9.72, 7.56, 6.52, 4.97, 3.02])
     table = np.array([2.47, 3.30, 3.40, 3.83, 4.10])
-    fit = np.polyval(np.polyfit(heights, table, 1), heights)
-    assert np.max(np.abs(fit - table)) < 0.18
+    d = load_design(EL_ALJIBE)
+    pts = d.monitor_points()
+    i = math.radians(11.5)
+    c, u = np.array([-7.402, 11.6]), np.array([math.sin(i), -math.cos(i)])
+    for k, (y, b) in enumerate(zip(heights, table, strict=True)):
+        p = pts[f"fragment_{k + 1}"]
+        assert p[1] == y
+        r = p - c
+        assert abs(r[0] * u[1] - r[1] * u[0]) == pytest.approx(b, abs=2e-3)
+        assert point_burden(d, p) == pytest.approx(b, abs=2e-3)
+
+
+@pytest.mark.parametrize("preset", ["quick", "default"])
+def test_el_aljibe_clusters_carry_the_measured_burdens(preset):
+    """The built clusters' outermost particles lie within one particle spacing of the
+    measured burden, and no cluster particle lies deeper than its radius plus a spacing."""
+    from rockblast.assembly import build_case
+
+    table = [2.47, 3.30, 3.40, 3.83, 4.10]
+    d = load_design(EL_ALJIBE)
+    case = build_case(d, preset, loading="borehole_pressure")
+    s = d.at_resolution(preset).resolution.spacing
+    for k, b in enumerate(table):
+        ms = case.monitors[f"fragment_{k + 1}"]
+        burdens = np.array([point_burden(d, p) for p in case.state.x[ms.ids]])
+        assert abs(burdens.max() - b) <= s, (k, burdens)
+        assert burdens.min() >= b - ms.radius - s, (k, burdens)
+
+
+def test_el_aljibe_burden_column_along_the_hole():
+    """The design's burden along the hole (shortest distance from the hole to the face)
+    shrinks towards the crest as the table does, and is never larger than the face
+    points' distance to the hole (the shortest distance between the hole and the face)."""
+    heights = np.array([9.72, 7.56, 6.52, 4.97, 3.02])
+    table = np.array([2.47, 3.30, 3.40, 3.83, 4.10])
     d = load_design(EL_ALJIBE)
     depths = (11.6 - heights) / math.cos(math.radians(11.5))
     b = burden_at_depths(d, 0, depths)
     np.testing.assert_allclose(b["elevation"], heights, atol=1e-12)
-    assert np.max(np.abs(b["burden"] - table)) < 0.2
+    assert np.all(b["burden"] <= table + 2e-3)
     assert np.all(np.diff(b["burden"]) > 0)  # grows with depth
 
 
 def test_perpendicular_burden_matches_line_distance_formula():
     """Distance from (x_h(y), y) to the face line through the toe with outward normal
     n = (cos φ, sin φ), φ the face angle from vertical: B = −(x_h cos φ + y sin φ)."""
-    d = load_design(EL_ALJIBE)
+    d = _planar_el_aljibe()
     phi, beta = math.radians(25.0), math.radians(11.5)
     y = np.linspace(0.5, 9.5, 7)  # feet of the perpendiculars on the face
     x_h = -7.8 + (11.6 - y) * math.tan(beta)
@@ -152,6 +196,11 @@ def test_perpendicular_burden_matches_line_distance_formula():
     x_h = -7.8 + (11.6 - y) * math.tan(beta)
     b = burden_at_depths(d, 0, [(11.6 - y) / math.cos(beta)])
     assert b["burden"][0] == pytest.approx(math.hypot(x_h + 11.6 * math.tan(phi), 11.6 - y))
+    # the face-point burden on the planar face: the distance to the axis line
+    p = np.array([-9.72 * math.tan(phi), 9.72])
+    r = p - np.array([-7.8, 11.6])
+    u = np.array([math.sin(beta), -math.cos(beta)])
+    assert point_burden(d, p) == pytest.approx(abs(r[0] * u[1] - r[1] * u[0]), rel=1e-12)
 
 
 def test_vertical_face_powder_factor_and_ratios():
@@ -299,18 +348,19 @@ def test_design_in_code_equals_file_and_round_trips():
         dimension=2,
         bench=Bench(
             height="11.6 m",
-            face_angle="65 deg",
+            face_profile=f.bench.face_profile,
             floor_in_front="3.2 m",
             rock_behind="23 m",
             rock_below="11 m",
             spacing="4.9 m",
             charge_scaling="equivalent_energy",
+            stemming_section="row",
         ),
         rock=RockMass(material="el_aljibe_rock"),
         holes=[
             Hole(
                 name="H1",
-                collar=["-7.80 m", "11.6 m"],
+                collar=["-7.402 m", "11.6 m"],
                 inclination=11.5,
                 azimuth=0,
                 diameter="89 mm",
@@ -330,7 +380,7 @@ def test_design_in_code_equals_file_and_round_trips():
             monitor_interval="0.05 ms",
         ),
         monitors=[
-            ClusterMonitor(kind="cluster", name=f"fragment_{k + 1}", face_height=y, radius=0.1)
+            ClusterMonitor(kind="cluster", name=f"fragment_{k + 1}", face_height=y, radius=0.2)
             for k, y in enumerate([9.72, 7.56, 6.52, 4.97, 3.02])
         ]
         + [
@@ -350,9 +400,12 @@ def test_resolution_presets():
     d = load_design(EL_ALJIBE, preset="graded")
     assert d.resolution.spacing == pytest.approx(0.1)
     assert d.resolution.refinement.spacing == pytest.approx(0.03)
-    # Rock area: the domain box less the air in front of the face (rectangle + triangle).
-    setback = 11.6 / math.tan(math.radians(65))
-    area = (23 + setback + 3.2) * 22.6 - (3.2 * 11.6 + 0.5 * 11.6 * setback)
+    # Rock area: the domain box less the air in front of the face (rectangle + the area
+    # between the face polyline and the vertical through the toe, by the trapezoid rule).
+    face = np.asarray(d.bench.face, float)
+    setback = -face[-1, 0]
+    recess = -np.sum(np.diff(face[:, 1]) * 0.5 * (face[1:, 0] + face[:-1, 0]))
+    area = (23 + setback + 3.2) * 22.6 - (3.2 * 11.6 + recess)
     zone = 2 * 0.3 * 10.4  # strip 2r wide along the charge
     expected = (area - zone) / 0.1**2 + zone / 0.03**2
     assert blast_summary(d)["particle_count_estimate"] == pytest.approx(expected, abs=1)

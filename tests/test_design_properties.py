@@ -81,10 +81,9 @@ TABLES = [
 def _parse(path: str) -> list:
     keys: list = []
     for part in path.split(".") if path else []:
-        name, _, idx = part.partition("[")
+        name, *idx = part.split("[")  # "a[0][1]" -> "a", "0]", "1]"
         keys.append(name)
-        if idx:
-            keys.append(int(idx.rstrip("]")))
+        keys.extend(int(i.rstrip("]")) for i in idx)
     return keys
 
 
@@ -314,6 +313,7 @@ def test_vertical_bench_quantities_match_hand_formulas(x, dia, sub, stem, frac, 
     """Vertical face and hole: burden -x above the floor, Q = rho pi d^2/4 L,
     PF = Q/(B S H)."""
     data = copy.deepcopy(BASE)
+    data["bench"].pop("face_profile", None)
     data["bench"].update(face_angle=90, spacing=spacing)
     L = 11.6 + sub
     charge = frac * (L - stem)

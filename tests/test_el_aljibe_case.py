@@ -28,13 +28,14 @@ def quick(tmp_path_factory):
     return design, run_blast(design, preset="quick", output=out), out
 
 
-# The default (100 mm) resolution's face, docs/validation.md (resolution study): v0 (m/s)
-# and t99 (ms) at 9.72 / 7.56 / 6.52 / 4.97 / 3.02 m. Across 75-200 mm the velocities
-# spread by at most 6 % and the response times by 9 %, so the quick preset must come
-# within RESOLUTION_SPREAD of them (the quick row itself: +0.2 to -1.6 % in v0, +4 to
-# +8 % in t99). This is a convergence check against the project's own finer run.
-DEFAULT_V0 = (20.92, 19.58, 17.80, 15.77, 13.13)
-DEFAULT_T99 = (19.0, 21.0, 19.4, 19.6, 19.6)
+# The default (100 mm) resolution's face, docs/validation.md (like for like: the face
+# through the measured burdens, 0.4 m clusters, rock above the charge): v0 (m/s) and t99
+# (ms) at 9.72 / 7.56 / 6.52 / 4.97 / 3.02 m. Across 75-200 mm the velocities spread by at
+# most 6 % and the response times by 9 % (resolution study), so the quick preset must come
+# within RESOLUTION_SPREAD of them (the quick row itself: -2.2 to +0.3 % in v0, -8.0 to
+# +8.6 % in t99). This is a convergence check against the project's own finer run.
+DEFAULT_V0 = (22.73, 20.41, 18.92, 16.57, 13.48)
+DEFAULT_T99 = (19.8, 18.8, 18.5, 19.1, 18.3)
 RESOLUTION_SPREAD = 0.10
 
 
@@ -93,11 +94,12 @@ def test_quick_face_profiles_start_on_the_design_face_and_move_out(quick):
     z = np.array(prof["height_m"])
     front = np.array([[np.nan if v is None else v for v in row] for row in prof["front_m"]])
     spacing = design.at_resolution("quick").resolution.spacing
-    # planar face from the toe (0, 0) to the crest: x = (z / H) x_crest; the outermost
-    # particle of a bin lies on the face at the bin's lowest height, within a spacing
-    (toe, crest) = np.asarray(design.bench.face, float)[[0, -1]]
+    # the face polyline from the toe (0, 0) to the crest, interpolated by hand: the
+    # outermost particle of a bin lies on the face at the bin's lowest height, within a
+    # spacing
+    face = np.asarray(design.bench.face, float)
     z_lo = z - 0.5 * (z[1] - z[0])
-    x_face = toe[0] + (crest[0] - toe[0]) * (z_lo - toe[1]) / (crest[1] - toe[1])
+    x_face = np.interp(z_lo, face[:, 1], face[:, 0])
     ok = np.isfinite(front[0])
     assert ok.sum() >= 0.8 * z.size
     np.testing.assert_allclose(front[0][ok], x_face[ok], atol=1.5 * spacing)

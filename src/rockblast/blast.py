@@ -21,21 +21,12 @@ from rockblast.io.runfolder import RunFolder
 DEFAULT_MONITOR_SAMPLES = 4000  # cluster samples over a run when the design sets no interval
 
 
-def _point_segment_distance(p, a, b) -> float:
-    """Shortest distance from point p to segment ab (burden of a face point)."""
-    p, a, b = (np.asarray(q, float)[:2] for q in (p, a, b))
-    ab = b - a
-    s = float(np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0))
-    return float(np.linalg.norm(p - (a + s * ab)))
-
-
 def face_burden(design, point) -> float:
-    """Burden of a face point: its shortest distance to any explosive column of the design
-    (the distance the stress wave and the gas push act across)."""
-    best = np.inf
-    for _, seg in design.charge_segments():
-        best = min(best, _point_segment_distance(point, seg.start, seg.end))
-    return float(best)
+    """Burden of a face point: its distance to the nearest borehole axis
+    (:func:`rockblast.design.derived.point_burden`, the definition the face was built with)."""
+    from rockblast.design.derived import point_burden
+
+    return point_burden(design, point)
 
 
 def _monitors(case, every: int):

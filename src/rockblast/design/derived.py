@@ -180,3 +180,22 @@ def particle_count_estimate(design) -> int:
         lengths = [s.length for _, s in design.charge_segments()]
         zone = min(size, sum(2 * r * L if dim == 2 else math.pi * r**2 * L for L in lengths))
     return int(round((size - zone) / res.spacing**dim + zone / h_fine**dim))
+
+
+def point_burden(design, point) -> float:
+    """Burden of a face point: its shortest distance to the nearest borehole axis, collar
+    to bottom (stemmed part included).
+
+    ASSUMED reading of Bermejo et al.'s "burden" of a tracked face fragment (the paper
+    tabulates it without a formula): the distance from the fragment's place on the face to
+    the hole, which is what a face scan and a borehole-deviation survey measure. The same
+    definition builds the El Aljibe face (examples/el_aljibe.toml), so the clusters carry
+    the measured burdens. In 3D the distance is taken in space.
+    """
+    p = np.asarray(point, dtype=float).ravel()
+    best = np.inf
+    for h in design.holes:
+        a, b = h.point_at(0.0)[0], h.bottom_point()
+        n = min(p.size, a.size)
+        best = min(best, float(geo.segment_distance(p[None, :n], a[:n], b[:n])[0]))
+    return best
