@@ -1,0 +1,25 @@
+"""Soft-contact rigid-body DEM (docs/dem.md): discs in 2D with linear spring–dashpot
+normal contacts, Coulomb friction with a tangential spring and rolling resistance, rigid
+walls, a cell-list search and Numba kernels with NumPy twins. It plugs into
+rockblast.simulation as a System; the muck pile is formed with it (analysis.handoff).
+"""
+
+from rockblast.dem.settle import SettleResult, separate, settle
+from rockblast.dem.state import ContactParams, DiscState, discs
+from rockblast.dem.system import DEMSystem
+from rockblast.dem.walls import Walls, chain, ground, roof, vertical
+
+__all__ = [
+    "ContactParams",
+    "DEMSystem",
+    "DiscState",
+    "SettleResult",
+    "Walls",
+    "chain",
+    "discs",
+    "ground",
+    "roof",
+    "separate",
+    "settle",
+    "vertical",
+]

@@ -1,0 +1,168 @@
+"""NumPy twins of the DEM kernels (rockblast.dem.kernels): brute-force O(n²) search and
+the contact laws applied to all contacts at once. Slow; for the tests that check the
+kernels against them (tests/test_dem_kernels.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rockblast.dem import contact as law
+from rockblast.dem.kernels import CT, ETAR, KN, KT, MU, MUR, E
+
+
+def find_pairs(x, r, active):
+    """Sorted keys i·n + j (i < j) of the overlapping active pairs, by testing all pairs."""
+    n = x.shape[0]
+    i, j = np.triu_indices(n, 1)
+    d = np.hypot(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1])
+    ok = (d < r[i] + r[j]) & active[i].astype(bool) & active[j].astype(bool)
+    return np.sort(i[ok] * n + j[ok])
+
+
+def _inertia_term(inv_m, inv_i, r):
+    ok = (inv_m > 0) & (inv_i > 0)
+    safe = np.where(ok, inv_m + r * r * inv_i, 1.0)
+    return np.where(ok, inv_i * inv_m / safe, 0.0)
+
+
+def _history(old_keys, old_val, keys):
+    if old_keys.size == 0:
+        return np.zeros(keys.size)
+    s = np.minimum(np.searchsorted(old_keys, keys), old_keys.size - 1)
+    return np.where(old_keys[s] == keys, old_val[s], 0.0)
+
+
+def _contacts(n_, t_, delta, vrel, wi, wj, ai, aj, m_eff, i_r, r_eff, xi, mk, par, dt):
+    vs = vrel - (ai * wi + aj * wj)[:, None] * t_
+    vn, vt = np.sum(vs * n_, axis=1), np.sum(vs * t_, axis=1)
+    kn = par[KN]
+    cn = law.damping_from_restitution(par[E], m_eff, kn)
+    fn, dn = law.normal_force(delta, vn, kn, cn)
+    ft, xi2, w_t, dtn = law.tangential_force(xi, vt, dt, par[KT], par[CT] * cn, par[MU], fn)
+    stored = 0.5 * kn * delta**2 + 0.5 * par[KT] * xi2**2
+    mr, mk2 = np.zeros_like(fn), np.zeros_like(fn)
+    w_r, dr = np.zeros_like(fn), np.zeros_like(fn)
+    roll = (i_r > 0) & (par[MUR] > 0)
+    if np.any(roll):
+        kr = law.rolling_stiffness(kn, par[MUR], r_eff[roll])
+        cr = law.rolling_damping(par[ETAR], kr, i_r[roll])
+        out = law.rolling_torque(
+            mk[roll], (wi - wj)[roll], dt, kr, cr, par[MUR], r_eff[roll], fn[roll]
+        )
+        mr[roll], mk2[roll], w_r[roll], dr[roll] = out
+        stored[roll] += 0.5 * mk2[roll] ** 2 / kr
+    en = np.array([np.sum(w_t + w_r), np.sum(stored)])
+    return fn, ft, mr, xi2, mk2, (dn, dtn, dr), en
+
+
+def pair_forces(x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, dt):
+    """(forces (n, 2), torques (n,), dashpot forces and torques, ξ, M_k, energy (2,)) of
+    the pair contacts ``keys``."""
+    n = x.shape[0]
+    i, j = keys // n, keys % n
+    keep = inv_m[i] + inv_m[j] > 0
+    f, tq, fd, td = np.zeros((n, 2)), np.zeros(n), np.zeros((n, 2)), np.zeros(n)
+    xi2, mk2 = np.zeros(keys.size), np.zeros(keys.size)
+    i, j, k = i[keep], j[keep], np.flatnonzero(keep)
+    d = x[i] - x[j]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    nn = d / dist[:, None]
+    tt = np.stack([-nn[:, 1], nn[:, 0]], axis=1)
+    delta = r[i] + r[j] - dist
+    ai, aj = r[i] - 0.5 * delta, r[j] - 0.5 * delta
+    ti = _inertia_term(inv_m[i], inv_i[i], r[i]) + _inertia_term(inv_m[j], inv_i[j], r[j])
+    fn, ft, mr, xi2[k], mk2[k], (dn, dtn, dr), en = _contacts(
+        nn,
+        tt,
+        delta,
+        v[i] - v[j],
+        w[i],
+        w[j],
+        ai,
+        aj,
+        1.0 / (inv_m[i] + inv_m[j]),
+        np.where(ti > 0, 1.0 / np.where(ti > 0, ti, 1.0), 0.0),
+        r[i] * r[j] / (r[i] + r[j]),
+        _history(old_keys, old_xi, keys[k]),
+        _history(old_keys, old_mk, keys[k]),
+        par,
+        dt,
+    )
+    force = fn[:, None] * nn + ft[:, None] * tt
+    np.add.at(f, i, force)
+    np.add.at(f, j, -force)
+    np.add.at(tq, i, -ai * ft + mr)
+    np.add.at(tq, j, -aj * ft - mr)
+    damp = dn[:, None] * nn + dtn[:, None] * tt
+    np.add.at(fd, i, damp)
+    np.add.at(fd, j, -damp)
+    np.add.at(td, i, -ai * dtn + dr)
+    np.add.at(td, j, -aj * dtn - dr)
+    return f, tq, fd, td, xi2, mk2, en
+
+
+def _segments(x, a, b):
+    d = b - a
+    ll = np.sum(d * d, axis=1)
+    q = x[:, None, :] - a[None]
+    nrm = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.sqrt(ll)[:, None]
+    u = np.sum(q * d[None], axis=2) / ll
+    s = np.sum(q * nrm[None], axis=2)
+    return u, s, nrm
+
+
+def find_wall_contacts(x, r, active, walls):
+    """Sorted keys i·n_w + w of the disc–wall contacts (kernels.find_wall_contacts)."""
+    u, s, _ = _segments(x, walls.a, walls.b)
+    seg = (u >= 0) & (u < 1) & (s > -r[:, None]) & (s < r[:, None])
+    dc = x[:, None, :] - walls.corner[None]
+    near = np.sum(dc * dc, axis=2) < (r**2)[:, None]
+    cor = near & (u[:, walls.before] > 1) & (u[:, walls.after] < 0)
+    hit = np.hstack([seg, cor]) & active.astype(bool)[:, None]
+    ii, ww = np.nonzero(hit)
+    return np.sort(ii * walls.n + ww)
+
+
+def wall_forces(x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk, par, dt):
+    """(forces, torques, dashpot forces and torques, ξ, M_k, energy) of the wall contacts."""
+    n, m = x.shape[0], walls.a.shape[0]
+    i, k = keys // walls.n, keys % walls.n
+    keep = inv_m[i] > 0
+    f, tq, fd, td = np.zeros((n, 2)), np.zeros(n), np.zeros((n, 2)), np.zeros(n)
+    xi2, mk2 = np.zeros(keys.size), np.zeros(keys.size)
+    i, k, c = i[keep], k[keep], np.flatnonzero(keep)
+    nn, delta = np.zeros((i.size, 2)), np.zeros(i.size)
+    sg = k < m
+    if np.any(sg):
+        _, s, nrm = _segments(x[i[sg]], walls.a, walls.b)
+        s_own = s[np.arange(sg.sum()), k[sg]]
+        nn[sg], delta[sg] = nrm[k[sg]], r[i[sg]] - s_own
+    if np.any(~sg):
+        d = x[i[~sg]] - walls.corner[k[~sg] - m]
+        dist = np.hypot(d[:, 0], d[:, 1])
+        nn[~sg], delta[~sg] = d / dist[:, None], r[i[~sg]] - dist
+    tt = np.stack([-nn[:, 1], nn[:, 0]], axis=1)
+    ti = _inertia_term(inv_m[i], inv_i[i], r[i])
+    zero = np.zeros(i.size)
+    fn, ft, mr, xi2[c], mk2[c], (dn, dtn, dr), en = _contacts(
+        nn,
+        tt,
+        delta,
+        v[i],
+        w[i],
+        zero,
+        r[i] - delta,
+        zero,
+        1.0 / inv_m[i],
+        np.where(ti > 0, 1.0 / np.where(ti > 0, ti, 1.0), 0.0),
+        r[i],
+        _history(old_keys, old_xi, keys[c]),
+        _history(old_keys, old_mk, keys[c]),
+        par,
+        dt,
+    )
+    np.add.at(f, i, fn[:, None] * nn + ft[:, None] * tt)
+    np.add.at(tq, i, -(r[i] - delta) * ft + mr)
+    np.add.at(fd, i, dn[:, None] * nn + dtn[:, None] * tt)
+    np.add.at(td, i, -(r[i] - delta) * dtn + dr)
+    return f, tq, fd, td, xi2, mk2, en

@@ -1,0 +1,214 @@
+"""The DEM as a System of rockblast.simulation (phases kick_drift/update/forces/kick).
+
+Central-difference (velocity Verlet) step of size dt: v½ = vⁿ + ½dt aⁿ, xⁿ⁺¹ = xⁿ + dt v½,
+the contact forces from xⁿ⁺¹ and the half-step velocities (the dashpots and the friction
+spring's increment ξ += v_t dt see v½), vⁿ⁺¹ = v½ + ½dt aⁿ⁺¹; the same for ω and θ.
+The step is a fraction of the shortest contact time t_c = π √(m*/k_n) of a pair of the
+lightest discs (m* = m/2) — 1/25 by default; explicit linear contacts need a few tens of
+steps per contact (O'Sullivan & Bray 2004, "Selecting a suitable time step for discrete
+element simulations that use the central difference time integration scheme", Eng.
+Computations 21:278–303).
+
+Energy bookkeeping (``energies``): kinetic ½mv² + ½Iω², potential −m g·x of the free
+discs, stored spring energy, and the work dissipated by the dashpots and by friction and
+rolling slip since the start; their sum is constant up to the time-integration error.
+The dashpots' work is booked as the leapfrog does it: over a step the kinetic energy
+changes by exactly dt Σ ½(Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹), so the dashpot share F_d of the forces
+(and torques) is booked with that same product; the slip work is μ f_n times the slip.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rockblast.dem import kernels
+from rockblast.dem.state import ContactParams, DiscState
+from rockblast.dem.walls import Walls, empty
+from rockblast.errors import InstabilityError
+
+DT_FRACTION = 1.0 / 25.0
+
+
+class DEMSystem:
+    """Discs ``state`` with contact ``params``, rigid ``walls`` and ``gravity``."""
+
+    def __init__(
+        self,
+        state: DiscState,
+        params: ContactParams,
+        walls: Walls | None = None,
+        gravity=(0.0, -9.81),
+        dt_fraction: float = DT_FRACTION,
+        time: float = 0.0,
+        name: str = "dem",
+    ):
+        self.name = name
+        self.state = state
+        self.params = params
+        self.walls = empty() if walls is None else walls
+        self.gravity = np.asarray(gravity, float)
+        self.dt_fraction = float(dt_fraction)
+        self.time = float(time)
+        self.step_count = 0
+        self._par = params.array()
+        self._inv_m = state.inv_mass
+        self._inv_i = state.inv_inertia
+        self._cell = 2.0 * float(state.r.max()) * (1 + 1e-9) if state.n else 1.0
+        self._wall_arrays = (self.walls.a, self.walls.b, self.walls.corner)
+        z, zi = np.zeros(0), np.zeros(0, np.int64)
+        self.pairs, self.pair_xi, self.pair_mk = zi, z, z
+        self.wall_keys, self.wall_xi, self.wall_mk = zi, z, z
+        self.dissipated = np.zeros(2)  # dashpots, friction + rolling slip (J per m in 2D)
+        self.stored = 0.0
+        self.acc = np.zeros((state.n, 2))
+        self.alpha = np.zeros(state.n)
+        self.fd, self.td = np.zeros((state.n, 2)), np.zeros(state.n)  # dashpot shares
+        self._old = None
+        self._dt = 0.0
+        self._moving = self._active = None
+        self._flags(self.time)
+        self.forces(self.time)
+
+    def _flags(self, t):
+        s = self.state
+        self._active = (s.t_start <= t).astype(np.uint8)
+        self._moving = self._active.astype(bool) & ~s.fixed
+
+    # ---------------------------------------------------------------- System protocol
+    def stable_dt(self) -> float:
+        free = ~self.state.fixed
+        if not free.any():
+            return np.inf
+        m = float(self.state.mass[free].min())
+        return self.dt_fraction * np.pi * np.sqrt(0.5 * m / self.params.kn)
+
+    def kick_drift(self, dt: float) -> None:
+        s = self.state
+        self._flags(self.time)
+        mv = self._moving
+        self._old = (s.v.copy(), s.w.copy(), self.fd, self.td)
+        s.v[mv] += 0.5 * dt * self.acc[mv]
+        s.w[mv] += 0.5 * dt * self.alpha[mv]
+        s.x[mv] += dt * s.v[mv]
+        s.theta[mv] += dt * s.w[mv]
+        self._dt = dt
+
+    def update(self, dt: float, t_new: float) -> None:
+        """Rigid discs have no constitutive update."""
+
+    def forces(self, t_new: float) -> None:
+        s, dt = self.state, self._dt
+        f, fd = np.zeros((s.n, 2)), np.zeros((s.n, 2))
+        tq, td = np.zeros(s.n), np.zeros(s.n)
+        en = np.zeros(2)
+        if s.n:
+            # velocities at tⁿ⁺¹ predicted with the old accelerations, vⁿ⁺¹ ≈ v½ + ½dt aⁿ:
+            # the dashpots then act with the velocity the force is applied with (a lag of
+            # half a step, v½, would add an O(dt) damping error)
+            v = s.v + 0.5 * dt * self.acc * self._moving[:, None]
+            w_ = s.w + 0.5 * dt * self.alpha * self._moving
+            keys = kernels.find_pairs(s.x, s.r, self._active, self._cell)
+            self.pair_xi, self.pair_mk = kernels.pair_forces(
+                s.x, v, w_, s.r, self._inv_m, self._inv_i, keys, self.pairs,
+                self.pair_xi, self.pair_mk, self._par, dt, f, tq, fd, td, en,
+            )  # fmt: skip
+            self.pairs = keys
+            if self.walls.n:
+                w = self.walls
+                wk = kernels.find_wall_contacts(
+                    s.x, s.r, self._active, w.a, w.b, w.corner, w.before, w.after
+                )
+                self.wall_xi, self.wall_mk = kernels.wall_forces(
+                    s.x, v, w_, s.r, self._inv_m, self._inv_i, self._wall_arrays, wk,
+                    self.wall_keys, self.wall_xi, self.wall_mk, self._par, dt, f, tq, fd, td, en,
+                )  # fmt: skip
+                self.wall_keys = wk
+        self.dissipated[1] += en[0]
+        self.stored = float(en[1])
+        self.fd, self.td = fd, td
+        free = ~s.fixed
+        self.acc[:] = 0.0
+        self.alpha[:] = 0.0
+        self.acc[free] = f[free] * self._inv_m[free, None] + self.gravity
+        self.alpha[free] = tq[free] * self._inv_i[free]
+
+    def kick(self, dt: float) -> None:
+        s, mv = self.state, self._moving
+        s.v[mv] += 0.5 * dt * self.acc[mv]
+        s.w[mv] += 0.5 * dt * self.alpha[mv]
+        if self._old is not None:
+            v0, w0, fd0, td0 = self._old
+            work = np.sum((fd0 + self.fd)[mv] * (v0 + s.v)[mv]) + np.sum(
+                (td0 + self.td)[mv] * (w0 + s.w)[mv]
+            )
+            self.dissipated[0] -= 0.25 * dt * work
+        self.time += dt
+        self.step_count += 1
+
+    def step(self, dt: float) -> None:
+        """One whole step (a lone DEM, outside a Simulation)."""
+        self.kick_drift(dt)
+        self.update(dt, self.time + dt)
+        self.forces(self.time + dt)
+        self.kick(dt)
+
+    def check(self) -> None:
+        s = self.state
+        bad = ~(np.all(np.isfinite(s.x), axis=1) & np.all(np.isfinite(s.v), axis=1))
+        if bad.any():
+            raise InstabilityError(f"DEM discs {np.flatnonzero(bad)[:10].tolist()}: non-finite")
+
+    def fields(self) -> dict[str, np.ndarray]:
+        s = self.state
+        return {
+            "x": s.x.copy(),
+            "v": s.v.copy(),
+            "w": s.w.copy(),
+            "theta": s.theta.copy(),
+            "r": s.r.copy(),
+            "mass": s.mass.copy(),
+            "active": self._active.astype(bool),
+        }
+
+    _ARRAYS = ("x", "v", "w", "theta")
+    _HISTORY = ("pairs", "pair_xi", "pair_mk", "wall_keys", "wall_xi", "wall_mk")
+
+    def get_state(self) -> dict:
+        out = {k: getattr(self.state, k).copy() for k in self._ARRAYS}
+        out.update({k: getattr(self, k).copy() for k in self._HISTORY})
+        out.update(acc=self.acc.copy(), alpha=self.alpha.copy(), dissipated=self.dissipated.copy())
+        out.update(fd=self.fd.copy(), td=self.td.copy())
+        out.update(time=self.time, step_count=self.step_count, stored=self.stored, dt=self._dt)
+        return out
+
+    def set_state(self, state: dict) -> None:
+        for k in self._ARRAYS:
+            getattr(self.state, k)[...] = state[k]
+        for k in self._HISTORY:
+            setattr(self, k, np.array(state[k]))
+        self.acc[...], self.alpha[...] = state["acc"], state["alpha"]
+        self.fd, self.td = np.array(state["fd"], float), np.array(state["td"], float)
+        self.dissipated = np.array(state["dissipated"], float)
+        self.time, self.step_count = float(state["time"]), int(state["step_count"])
+        self.stored, self._dt = float(state["stored"]), float(state["dt"])
+        self._flags(self.time)
+
+    # ---------------------------------------------------------------- bookkeeping
+    def kinetic_energy(self) -> float:
+        s, mv = self.state, self._moving
+        lin = 0.5 * np.sum(s.mass[mv] * np.sum(s.v[mv] ** 2, axis=1))
+        rot = 0.5 * np.sum(np.where(s.rotates[mv], s.inertia[mv], 0.0) * s.w[mv] ** 2)
+        return float(lin + rot)
+
+    def energies(self) -> dict[str, float]:
+        s, mv = self.state, self._moving
+        pot = -float(np.sum(s.mass[mv] * (s.x[mv] @ self.gravity)))
+        out = {
+            "kinetic": self.kinetic_energy(),
+            "potential": pot,
+            "stored": self.stored,
+            "damping": float(self.dissipated[0]),
+            "friction": float(self.dissipated[1]),
+        }
+        out["total"] = sum(out.values())
+        return out

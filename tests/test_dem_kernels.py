@@ -1,0 +1,70 @@
+"""The DEM's Numba kernels against their NumPy twins (rockblast.dem.reference)."""
+
+import numpy as np
+
+from rockblast.dem import ContactParams, chain, roof
+from rockblast.dem import kernels as nb
+from rockblast.dem import reference as ref
+
+
+def _scene(seed=3, n=120):
+    rng = np.random.default_rng(seed)
+    r = rng.uniform(0.05, 0.2, n)
+    x = np.column_stack([rng.uniform(-1.0, 3.0, n), rng.uniform(-0.1, 2.2, n)])
+    v = rng.normal(0.0, 2.0, (n, 2))
+    w = rng.normal(0.0, 10.0, n)
+    m = 2700 * np.pi * r**2
+    inv_m, inv_i = 1.0 / m, 2.0 / (m * r**2)
+    inv_m[:5] = 0.0  # fixed obstacles
+    inv_i[5:10] = 0.0  # non-rotating
+    active = (rng.uniform(size=n) > 0.1).astype(np.uint8)
+    x[10], r[10], active[10] = (0.1, 1.1), 0.15, 1  # over the crest: a corner contact
+    # ground with a crest (convex corner) and a toe, and a roof
+    walls = chain([[-5.0, 1.0], [0.0, 1.0], [0.5, 0.0], [6.0, 0.0]]) + roof(2.0, -5.0, 6.0)
+    return x, v, w, r, inv_m, inv_i, active, walls
+
+
+def _agree(a, b):
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-9 * (1 + np.abs(b).max()))
+
+
+def test_search_and_contact_forces_agree_with_the_numpy_twins():
+    x, v, w, r, inv_m, inv_i, active, walls = _scene()
+    par = ContactParams(kn=1e7, restitution=0.4, friction=0.5, rolling=0.2).array()
+    dt = 1e-5
+    keys = nb.find_pairs(x, r, active, 2 * r.max())
+    np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
+    assert keys.size > 20
+    wk = nb.find_wall_contacts(
+        x, r, active, walls.a, walls.b, walls.corner, walls.before, walls.after
+    )
+    np.testing.assert_array_equal(wk, ref.find_wall_contacts(x, r, active, walls))
+    assert wk.size > 5 and np.any(wk % walls.n >= walls.a.shape[0])  # a corner contact
+    rng = np.random.default_rng(1)
+    # history: half of the contacts existed before, with springs at or beyond the limit
+    old = np.sort(rng.choice(keys, keys.size // 2, replace=False))
+    oxi, omk = rng.normal(0, 1e-3, old.size), rng.normal(0, 5.0, old.size)
+    wold = np.sort(rng.choice(wk, wk.size // 2, replace=False))
+    wxi, wmk = rng.normal(0, 0.5, wold.size), rng.normal(0, 5e3, wold.size)
+    for kind in ("pairs", "walls"):
+        f, tq, fd, td, en = (
+            np.zeros((len(r), 2)),
+            np.zeros(len(r)),
+            np.zeros((len(r), 2)),
+            np.zeros(len(r)),
+            np.zeros(2),
+        )
+        if kind == "pairs":
+            xi, mk = nb.pair_forces(
+                x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, dt, f, tq, fd, td, en
+            )
+            want = ref.pair_forces(x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, dt)
+        else:
+            arrays = (walls.a, walls.b, walls.corner)
+            xi, mk = nb.wall_forces(
+                x, v, w, r, inv_m, inv_i, arrays, wk, wold, wxi, wmk, par, dt, f, tq, fd, td, en
+            )
+            want = ref.wall_forces(x, v, w, r, inv_m, inv_i, walls, wk, wold, wxi, wmk, par, dt)
+        for got, exp in zip((f, tq, fd, td, xi, mk, en), want, strict=True):
+            _agree(got, exp)
+        assert en[0] > 0  # some contacts slide or roll at their limit
