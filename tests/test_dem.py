@@ -123,3 +123,20 @@ def test_bad_parameters_name_the_field():
         ContactParams(kn=1e7, restitution=1.5)
     with pytest.raises(InputError, match="walls"):
         chain([[0.0, 0.0], [0.0, 0.0]])
+
+
+def test_compiled_loop_matches_stepping_the_system():
+    a, b = _collision(), _collision()
+    for sysm in (a, b):
+        sysm.walls = ground(GroundProfile(np.array([[-1.0, -0.2], [0.2, -0.2], [1.0, 0.3]])))
+        sysm._wall_arrays = (sysm.walls.a, sysm.walls.b, sysm.walls.corner)
+        sysm.gravity = np.array([0.0, -G])
+    dt = a.stable_dt()
+    for _ in range(3000):
+        a.step(dt)
+    b.advance(3000, dt)
+    for k in ("x", "v", "w", "theta"):
+        np.testing.assert_allclose(getattr(b.state, k), getattr(a.state, k), rtol=1e-9, atol=1e-12)
+    for k, val in a.energies().items():
+        assert b.energies()[k] == pytest.approx(val, rel=1e-9, abs=1e-9)
+    assert a.wall_keys.size > 0  # it was on the ground

@@ -14,6 +14,7 @@ ALLOWED = {
     "materials": BASE,
     "empirical": BASE,
     "ballistics": BASE,
+    "dem": BASE,
     "design": BASE | {"materials", "ballistics", "empirical"},
     "io": BASE,
     "sph": BASE | {"materials"},
@@ -21,7 +22,7 @@ ALLOWED = {
     "simulation": BASE | {"sph", "fem"},
     "run": BASE | {"io"},
     "assembly": BASE | {"design", "materials", "empirical", "sph", "fem", "simulation"},
-    "analysis": BASE | {"ballistics", "empirical", "materials"},
+    "analysis": BASE | {"ballistics", "empirical", "materials", "dem"},
     "verification": BASE
     | {"materials", "empirical", "analysis", "assembly", "sph", "fem", "simulation", "run"},
     "report": BASE | {"analysis", "ballistics", "empirical", "io"},

@@ -21,6 +21,7 @@ from rockblast.analysis.handoff import (
 )
 from rockblast.analysis.pile import pile_profile, pile_range, pile_slope
 from rockblast.ballistics import GroundProfile
+from rockblast.errors import InputError
 
 G = 9.81
 DX = 0.1
@@ -78,7 +79,9 @@ def test_block_behind_a_closed_crack_still_touches_the_bench():
 def test_drag_free_hand_off_lands_on_the_parabola_and_conserves_mass():
     x, v, m = scene()
     f = identify_fragments(x, v, m, 2700.0, spacing=DX)
-    out = hand_off(f, x, DX, GroundProfile.flat(0.0), reference=0.0, cd=0.0, bin_width=0.25)
+    out = hand_off(
+        f, x, DX, GroundProfile.flat(0.0), reference=0.0, cd=0.0, bin_width=0.25, pile="deposit"
+    )
     fl = out.flight
     assert fl.index.tolist() == [3, 4, 5] and fl.landing.landed.all()
     x0, y0 = f.centroid[fl.index].T
@@ -109,8 +112,8 @@ def test_drag_free_hand_off_lands_on_the_parabola_and_conserves_mass():
 def test_drag_shortens_flight_and_body_choices():
     x, v, m = scene()
     f = identify_fragments(x, v, m, 2700.0, spacing=DX)
-    free = hand_off(f, x, DX, cd=0.0).flight.end[:, 0]
-    drag = hand_off(f, x, DX, cd=1.0).flight.end[:, 0]
+    free = hand_off(f, x, DX, cd=0.0, pile="deposit").flight.end[:, 0]
+    drag = hand_off(f, x, DX, cd=1.0, pile="deposit").flight.end[:, 0]
     assert np.all(drag < free)
     k = np.array([3, 4])
     rho, d = f.mass[k] / f.volume[k], f.size[k]
@@ -203,3 +206,53 @@ def test_pile_on_sloping_ground_and_hazard_factor():
     assert hazard_distance(100.0, 1.5) == 150.0
     with pytest.raises(ValueError):
         hazard_distance(100.0, 0.5)
+
+
+def test_mass_percentiles_ignore_one_stray_fragment():
+    from rockblast.analysis.pile import mass_percentiles
+
+    d = np.arange(1.0, 101.0)  # 100 equal masses at 1..100 m
+    p50, p90 = mass_percentiles(d, 1.0, (0.5, 0.9))
+    assert p50 == pytest.approx(50.5) and p90 == pytest.approx(90.5)  # midpoint rule
+    stray = mass_percentiles(np.append(d, 900.0), np.append(np.ones(100), 0.01), (0.99,))[0]
+    assert stray == pytest.approx(mass_percentiles(d, 1.0, (0.99,))[0], abs=0.05)
+
+
+def test_collide_pile_settles_all_broken_rock_on_the_ground():
+    x, v, m = scene()
+    f = identify_fragments(x, v, m, 2700.0, spacing=DX)
+    out = hand_off(f, x, DX, GroundProfile.flat(0.0), reference=0.0, cd=0.0, bin_width=0.25)
+    rest = out.rest
+    broken = np.flatnonzero(out.reason != BENCH)
+    assert sorted(rest.index.tolist()) == broken.tolist()  # the rock that never flew too
+    assert rest.mass.sum() == pytest.approx(f.mass[broken].sum(), rel=1e-14)
+    assert rest.settle.settled
+    # resting on the floor (y >= r up to the contact overlap) and in front of the bench
+    assert np.all(rest.x[:, 1] >= rest.radius * (1 - 0.05))
+    s = out.summary()["pile"]
+    assert s["model"] == "collide" and s["dem"]["fragments"] == broken.size
+    e = s["extent_m"]
+    assert e["p50"] <= e["p90"] <= e["p99"] <= s["farthest_fragment_m"] + 1e-12
+    # the flown fragments end beyond their first touchdown or at it, never behind the bench
+    assert np.all(rest.x[:, 0] > -0.05)
+
+
+def test_unknown_pile_model_names_the_field():
+    x, v, m = scene()
+    f = identify_fragments(x, v, m, 2700.0, spacing=DX)
+    with pytest.raises(InputError, match="pile"):
+        hand_off(f, x, DX, pile="drawn")
+
+
+def test_flyrock_at_time_follows_the_parabola_until_landing():
+    x, v, m = scene()
+    f = identify_fragments(x, v, m, 2700.0, spacing=DX)
+    out = hand_off(f, x, DX, cd=0.0, pile="deposit", at_time=0.3)
+    fl, a = out.flight, out.at_time
+    j = int(np.argmax(fl.launch_speed))
+    p, u = fl.start[j], fl.velocity[j]
+    xt, yt = p[0] + u[0] * 0.3, p[1] + u[1] * 0.3 - 0.5 * G * 0.3**2
+    assert not a["fastest"]["landed"] and fl.landing.t[j] > 0.3
+    assert a["fastest"]["distance_m"] == pytest.approx(xt, rel=1e-9)
+    assert a["fastest"]["height_m"] == pytest.approx(yt, rel=1e-9)
+    assert a["fastest"]["speed_m_s"] == pytest.approx(math.hypot(u[0], u[1] - G * 0.3), rel=1e-9)

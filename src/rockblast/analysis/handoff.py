@@ -24,6 +24,11 @@ this treats the section's fragment as a compact block, which real flyrock is, ra
 a rod as long as the unit thickness. "prism" (2D) — the plane-strain body itself, a prism
 of unit thickness: m = ρ_f A, S = d·1 m, k = 4 ρ_air C_D/(π ρ_f d). The fragment's own mass
 is carried through unchanged (per unit thickness in 2D).
+
+After the flight, the pile (``pile``): "collide" (default) settles all the broken rock with
+the disc DEM from its landing or hand-off state (analysis.muckpile, docs/dem.md); "deposit"
+draws the flown fragments' areas at their landing points (analysis.pile). Either way the
+pile measures (analysis.pile.pile_measures) are taken from the rock's final positions.
 """
 
 from __future__ import annotations
@@ -33,8 +38,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rockblast.analysis.fragments import Fragments, connection_reach, pairs_grid
-from rockblast.analysis.pile import PileProfile, PileSlope, pile_profile, pile_range, pile_slope
+from rockblast.analysis.pile import (
+    PileMeasures,
+    PileProfile,
+    PileSlope,
+    pile_measures,
+    pile_profile,
+    pile_range,
+    pile_slope,
+)
 from rockblast.ballistics import GroundProfile, Landing, fly
+from rockblast.ballistics.integrator import states_at
 from rockblast.ballistics.trajectory import G
 from rockblast.errors import InputError
 
@@ -48,6 +62,7 @@ CONTACT = 2.5
 #: distances as a predicted throw times a factor of safety; the value (2 here) is the
 #: user's choice and site rules govern it.
 SAFETY_FACTOR = 2.0
+PILE_MODELS = ("collide", "deposit")
 
 
 def touching(fragments: Fragments, x, bench, spacing, factor=CONTACT) -> np.ndarray:
@@ -283,9 +298,23 @@ class HandOff:
     hazard_distance: float
     safety_factor: float
     direction: float = 1.0
+    measures: PileMeasures | None = None
+    rest: object | None = None  # analysis.muckpile.Rest for the "collide" pile
+    at_time: dict | None = None
 
     def summary(self) -> dict:
         f, ok = self.flight, self.flight.landing is not None
+        out = self._summary(f, ok)
+        if self.measures is not None:
+            out["pile"].update(self.measures.summary())
+        out["pile"]["model"] = "deposit" if self.rest is None else "collide"
+        if self.rest is not None:
+            out["pile"]["dem"] = self.rest.summary()
+        if self.at_time is not None:
+            out["flyrock"]["at_time"] = self.at_time
+        return out
+
+    def _summary(self, f, ok) -> dict:
         return {
             "throw_m": float(self.direction * self.throw[0]),
             "flyrock": {
@@ -325,6 +354,36 @@ class HandOff:
         }
 
 
+def flyrock_at_time(flight: Flight, t, k, reference=0.0, direction=1.0, g=G) -> dict:
+    """Where the flown rock is ``t`` s after the hand-off: each fragment on its drag path
+    (:func:`rockblast.ballistics.integrator.states_at`, drag factors ``k``) or, once it has
+    landed, at its landing point at rest. Reports the fastest rock (largest launch speed):
+    distance from ``reference`` along ``direction``, height and speed, and the farthest
+    distance of any flown rock at that time. (A heading's roof is not applied here.)"""
+    n = flight.index.size
+    if n == 0 or flight.landing is None or not t > 0:
+        return {"time_after_handoff_s": float(t), "fastest": None, "max_distance_m": 0.0}
+    s = states_at(flight.start, flight.velocity, k, [float(t)], g=g)[:, 0]
+    down = flight.landing.landed & (flight.landing.t <= t)
+    pos = np.where(down[:, None], flight.end, s[:, :2])
+    speed = np.where(down, 0.0, np.hypot(s[:, 2], s[:, 3]))
+    d = direction * (pos[:, 0] - reference)
+    j = int(np.argmax(flight.launch_speed))
+    return {
+        "time_after_handoff_s": float(t),
+        "fastest": {
+            "fragment": int(flight.index[j]),
+            "distance_m": float(d[j]),
+            "height_m": float(pos[j, 1]),
+            "speed_m_s": float(speed[j]),
+            "launch_speed_m_s": float(flight.launch_speed[j]),
+            "landed": bool(down[j]),
+        },
+        "max_distance_m": float(d.max()),
+        "max_speed_m_s": float(speed.max()),
+    }
+
+
 def hand_off(
     fragments: Fragments,
     x,
@@ -345,13 +404,21 @@ def hand_off(
     safety_factor=SAFETY_FACTOR,
     axes=(0, 1),
     roof=None,
+    pile="collide",
+    at_time=None,
+    dem=None,
     **fly_kwargs,
 ) -> HandOff:
-    """Select, fly and deposit the fragments of one snapshot. ``start`` (K, 2): the
-    fragments' initial (pre-blast) centroids for the throw, from :func:`initial_centroids`
-    (default: the launch centroids). Throw, flyrock distance, pile range and slope are
-    measured along ``direction`` (+1: towards +x) from ``reference`` (e.g. the face toe).
-    ``roof``: height of a roof over the flight (a heading), see :func:`roof_impact`."""
+    """Select, fly and settle (or deposit) the fragments of one snapshot. ``start`` (K, 2):
+    the fragments' initial (pre-blast) centroids for the throw, from
+    :func:`initial_centroids` (default: the launch centroids). Throw, flyrock distance, pile
+    range and slope are measured along ``direction`` (+1: towards +x) from ``reference``
+    (e.g. the face toe). ``roof``: height of a roof over the flight (a heading), see
+    :func:`roof_impact`. ``pile``: "collide" or "deposit" (module docstring); ``dem``:
+    options of :func:`rockblast.analysis.muckpile.form_pile`. ``at_time``: time after the
+    hand-off for :func:`flyrock_at_time`."""
+    if pile not in PILE_MODELS:
+        raise InputError("pile", pile, f"use one of {', '.join(PILE_MODELS)}")
     ground = GroundProfile.flat(0.0) if ground is None else ground
     reason = select_for_flight(fragments, x, spacing, ground, bench, min_speed, contact, axes)
     flight = fly_fragments(
@@ -371,31 +438,55 @@ def hand_off(
         throw(flight.mass[landed], s0[landed], flight.end[landed]) if landed.any() else np.zeros(2)
     )
     fr = flyrock(flight, reference, direction, fragments=fragments)
-    pile = (
-        pile_profile(
-            flight.end[landed, 0],
-            flight.volume[landed],
-            bin_width,
-            width=flight.size[landed],
-            ground=ground,
-            bulking=bulking,
+    rest = None
+    if pile == "collide" and np.any(reason != BENCH):
+        from rockblast.analysis.muckpile import form_pile
+
+        bench_rows = np.flatnonzero(np.isin(fragments.label, np.flatnonzero(reason == BENCH)))
+        rest = form_pile(
+            fragments,
+            x,
+            spacing,
+            flight,
+            np.flatnonzero((reason != BENCH) & (reason != BELOW)),
+            np.flatnonzero(reason == BELOW),
+            bench_rows,
+            ground,
+            roof,
+            axes,
+            **(dem or {}),
         )
-        if landed.any()
+        px, pv, pw, pm = rest.x[:, 0], rest.volume, 2 * rest.radius, rest.mass
+    else:
+        px, pv = flight.end[landed, 0], flight.volume[landed]
+        pw, pm = flight.size[landed], flight.mass[landed]
+    prof = (
+        pile_profile(px, pv, bin_width, width=pw, ground=ground, bulking=bulking)
+        if px.size
         else pile_profile(np.zeros(0), np.zeros(0), bin_width, x_range=(0, 1))
     )
     try:
-        slope = pile_slope(pile, direction=direction)
+        slope = pile_slope(prof, direction=direction)
     except InputError:
         slope = None
+    k = None
+    if at_time is not None and flight.index.size:
+        m_d, s_d = drag_body(fragments, flight.index, shape)
+        k = air_density * cd * s_d / m_d
     return HandOff(
         reason,
         flight,
         shift,
         fr,
-        pile,
+        prof,
         slope,
-        pile_range(pile, pile_threshold, reference, direction),
+        pile_range(prof, pile_threshold, reference, direction),
         hazard_distance(fr.max_distance, safety_factor),
         safety_factor,
         direction,
+        pile_measures(px, pm, prof, reference, direction),
+        rest,
+        None
+        if at_time is None
+        else flyrock_at_time(flight, at_time, k, reference, direction, fly_kwargs.get("g", G)),
     )

@@ -139,3 +139,65 @@ def pile_slope(profile: PileProfile, lower=0.1, upper=0.9, direction=1.0) -> Pil
         float(1 - np.sum(res**2) / tot) if tot > 0 else 1.0,
         int(sel.size),
     )
+
+
+def mass_percentiles(distance, mass, q=(0.5, 0.9, 0.99)) -> np.ndarray:
+    """Distances holding the fractions ``q`` of the mass: the mass-weighted quantiles of
+    ``distance``, each fragment's mass counted at its midpoint of the cumulative mass
+    (so one stray fragment moves the 99 % point by at most its own mass share)."""
+    d = np.asarray(distance, float).ravel()
+    m = np.broadcast_to(np.asarray(mass, float), d.shape)
+    if d.size == 0 or not m.sum() > 0:
+        return np.zeros(len(q))
+    o = np.argsort(d, kind="stable")
+    d, m = d[o], m[o]
+    cum = (np.cumsum(m) - 0.5 * m) / m.sum()
+    return np.interp(np.asarray(q, float), cum, d)
+
+
+@dataclass(frozen=True)
+class PileMeasures:
+    """Measures of a muck pile that do not hang on one fragment: distances from the
+    reference holding 50/90/99 % of the broken mass, the peak of the height profile and
+    its distance, the front slope angle, and the farthest single fragment apart."""
+
+    extent: dict
+    peak_height: float
+    peak_distance: float
+    slope_deg: float | None
+    farthest: float
+    farthest_mass: float
+
+    def summary(self) -> dict:
+        return {
+            "extent_m": {k: float(v) for k, v in self.extent.items()},
+            "peak_height_m": self.peak_height,
+            "peak_distance_m": self.peak_distance,
+            "front_slope_deg": self.slope_deg,
+            "farthest_fragment_m": self.farthest,
+            "farthest_fragment_mass_kg": self.farthest_mass,
+        }
+
+
+def pile_measures(x, mass, profile: PileProfile, reference=0.0, direction=1.0) -> PileMeasures:
+    """:class:`PileMeasures` of rock at horizontal positions ``x`` (n,) with ``mass`` (n,)
+    and its height ``profile``, measured along ``direction`` from ``reference``."""
+    d = direction * (np.asarray(x, float).ravel() - reference)
+    m = np.broadcast_to(np.asarray(mass, float), d.shape)
+    q = (0.5, 0.9, 0.99)
+    ext = dict(zip(("p50", "p90", "p99"), mass_percentiles(d, m, q), strict=True))
+    k = int(np.argmax(profile.height)) if profile.height.size else 0
+    peak = float(profile.height[k]) if profile.height.size else 0.0
+    try:
+        slope = pile_slope(profile, direction=direction).angle_deg
+    except InputError:
+        slope = None
+    far = int(np.argmax(d)) if d.size else -1
+    return PileMeasures(
+        ext,
+        peak,
+        float(direction * (profile.x[k] - reference)) if profile.x.size else 0.0,
+        slope,
+        float(d[far]) if d.size else 0.0,
+        float(m[far]) if d.size else 0.0,
+    )

@@ -46,8 +46,7 @@ def settle(system, v_rest=0.01, t_max=30.0, hold=0.2, check_every=50) -> SettleR
     quiet_since = None
     settled = False
     while system.time - t0 < t_max:
-        for _ in range(check_every):
-            system.step(dt)
+        system.advance(check_every, dt)
         moving = ~s.fixed
         m = float(np.sum(s.mass[moving]))
         calm = system.kinetic_energy() < 0.5 * m * v_rest**2 and system.time >= entered

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from rockblast.dem import kernels
+from rockblast.dem.loop import advance
 from rockblast.dem.state import ContactParams, DiscState
 from rockblast.dem.walls import Walls, empty
 from rockblast.errors import InstabilityError
@@ -151,6 +152,24 @@ class DEMSystem:
         self.update(dt, self.time + dt)
         self.forces(self.time + dt)
         self.kick(dt)
+
+    def advance(self, nsteps: int, dt: float) -> None:
+        """``nsteps`` steps in one compiled call (rockblast.dem.loop; same as ``step``)."""
+        s, w = self.state, self.walls
+        en = np.array([self.dissipated[0], self.dissipated[1], self.stored])
+        hist = (self.pairs, self.pair_xi, self.pair_mk, self.wall_keys, self.wall_xi, self.wall_mk)
+        st = (s.x, s.v, s.w, s.theta, self.acc, self.alpha, self.fd, self.td)
+        walls = (w.a, w.b, w.corner, w.before, w.after)
+        self.time, hist = advance(
+            int(nsteps), float(dt), self.time, st, self._inv_m, self._inv_i, s.t_start,
+            s.fixed, s.r, self._cell, self.gravity, self._par, walls, hist, en,
+        )  # fmt: skip
+        self.pairs, self.pair_xi, self.pair_mk, self.wall_keys, self.wall_xi, self.wall_mk = hist
+        self.dissipated[:] = en[:2]
+        self.stored = float(en[2])
+        self.step_count += int(nsteps)
+        self._dt = float(dt)
+        self._flags(self.time)
 
     def check(self) -> None:
         s = self.state
