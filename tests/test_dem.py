@@ -31,11 +31,13 @@ def _contact_velocities(system):
 @pytest.mark.parametrize("e", [0.3, 0.5, 0.8])
 def test_dropped_disc_rebounds_with_its_restitution(e):
     # stiff enough that gravity changes the speed by < 0.3 % during the contact
-    st = discs([[0.0, 0.6]], 0.1, RHO)
+    # dropped from 0.5 m: released 2 mm above the floor with the fall's speed √(2gh)
+    h, gap = 0.5, 0.002
+    st = discs([[0.0, 0.1 + gap]], 0.1, RHO, v=[[0.0, -math.sqrt(2 * G * (h - gap))]])
     p = ContactParams(kn=1e9, restitution=e, friction=0.5)
     system = DEMSystem(st, p, ground(GroundProfile.flat(0.0)), dt_fraction=1 / 50)
     v_in, v_out = _contact_velocities(system)
-    assert v_in == pytest.approx(-math.sqrt(2 * G * 0.5), rel=1e-3)
+    assert v_in == pytest.approx(-math.sqrt(2 * G * h), rel=1e-3)
     assert -v_out / v_in == pytest.approx(e, rel=0.02)
 
 
@@ -140,3 +142,18 @@ def test_compiled_loop_matches_stepping_the_system():
     for k, val in a.energies().items():
         assert b.energies()[k] == pytest.approx(val, rel=1e-9, abs=1e-9)
     assert a.wall_keys.size > 0  # it was on the ground
+
+
+def test_disc_in_flight_with_drag_lands_where_the_ballistic_integrator_does():
+    from rockblast.ballistics import fly
+
+    p0, u0, k = np.array([0.0, 5.0]), np.array([20.0, 10.0]), 0.02
+    st = discs([p0], 0.05, RHO, v=[u0], drag=[k])
+    system = DEMSystem(st, ContactParams(kn=1e6), gravity=(0.0, -G))
+    dt = 1e-4
+    land = fly(p0[None], u0[None], k=np.array([k]), ground=GroundProfile.flat(0.0))
+    system.advance(int(round(land.t[0] / dt)), dt)  # the centre reaches y = 0 there
+    assert st.x[0, 0] == pytest.approx(land.x[0], rel=2e-3)
+    assert st.x[0, 1] == pytest.approx(0.0, abs=2e-3 * land.x[0])
+    e = system.energies()
+    assert e["total"] == pytest.approx(0.5 * st.mass[0] * u0 @ u0 + st.mass[0] * G * 5.0, rel=1e-3)

@@ -128,7 +128,9 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
     (y = face height) stops rising fragments (analysis.handoff.roof_impact). Throw and
     flyrock are measured out of the face (+x) from its toe (x = 0 for a heading). ``x0``:
     pre-blast positions in stable-id order, so the throw is the displacement of the flown
-    rock's centre of mass from where it lay before the blast to where it landed.
+    rock's centre of mass from where it lay before the blast to where it landed. The pile
+    is ``run.pile``: "collide" settles all the broken rock with the DEM (docs/dem.md);
+    ``run.flyrock_time`` adds where the fastest rock is then (``flyrock.at_time``).
     """
     from rockblast.analysis import hand_off, identify_fragments, initial_centroids
     from rockblast.assembly.particles import ROCK
@@ -144,6 +146,7 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
     ground = design.run.ground_profile()
     start = initial_centroids(frags, x0, f["mass"]) if frags.n else None
     roof = float(design.bench.height) if design.bench.kind == "heading" else None
+    t_fly = design.run.flyrock_time
     ho = hand_off(
         frags,
         f["x"],
@@ -153,6 +156,8 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
         direction=1.0,
         start=start,
         roof=roof,
+        pile=design.run.pile,
+        at_time=None if t_fly is None else float(t_fly) - float(solver.time),
     )
     try:
         from rockblast.report import save_flight
@@ -162,6 +167,8 @@ def _fragments_and_flight(design, solver, case, folder, x0) -> dict:
         save_flight(folder, ho, frags, ground=ground, t_handoff=solver.time, roof=roof)
     out = ho.summary()
     out["fragments"]["count"] = int(frags.n)
+    if t_fly is not None:
+        out["flyrock"]["at_time"]["time_s"] = float(t_fly)
     return out
 
 

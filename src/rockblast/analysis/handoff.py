@@ -443,17 +443,20 @@ def hand_off(
         from rockblast.analysis.muckpile import form_pile
 
         bench_rows = np.flatnonzero(np.isin(fragments.label, np.flatnonzero(reason == BENCH)))
+        movers = np.flatnonzero((reason != BENCH) & (reason != BELOW))
+        m_d, s_d = drag_body(fragments, movers, shape)
         rest = form_pile(
             fragments,
             x,
             spacing,
             flight,
-            np.flatnonzero((reason != BENCH) & (reason != BELOW)),
+            movers,
             np.flatnonzero(reason == BELOW),
             bench_rows,
             ground,
             roof,
             axes,
+            air_density * cd * s_d / m_d,
             **(dem or {}),
         )
         px, pv, pw, pm = rest.x[:, 0], rest.volume, 2 * rest.radius, rest.mass

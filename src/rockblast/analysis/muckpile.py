@@ -1,10 +1,12 @@
 """The muck pile formed, not drawn: all the broken rock settled with the disc DEM.
 
 Every broken-rock fragment (every fragment but the unbroken bench) becomes a disc of its
-equivalent area (2D: A = m/ρ per unit thickness, r = √(A/π)) with its own mass. A flown
-fragment enters the DEM at its landing time, at its landing point lifted to rest on the
-ground, with its impact velocity; a fragment that did not fly (touching the bench, slow)
-starts at its hand-off centroid with its velocity and spin. The bench stays where it is as
+equivalent area (2D: A = m/ρ per unit thickness, r = √(A/π)) with its own mass, starting at
+its hand-off centroid with its velocity and spin. The DEM flies it too, under gravity and
+the same quadratic air drag as the ballistic flight (its drag factor k), so fragments meet
+each other, the roof and the ground in flight and after it; the ballistic flight still gives
+the landing points and the flyrock distance (its integrator is exact to the tolerance, the
+DEM's leapfrog to O(dt²)). The bench stays where it is as
 fixed discs at its particles (radius s/√π, the particle's own area); fragments below the
 ground at hand-off are fixed there too. The ground profile is a wall, and a heading's roof
 (and the floor under it) bound the pile. The discs' initial overlaps are removed first
@@ -17,9 +19,10 @@ ASSUMED (labelled in docs/dem.md): rock–rock restitution e = 0.3 and friction 
 Barton 1973, Eng. Geol. 7:287–332), rolling resistance μ_r = 0.3 standing for the
 fragments' angularity (Wensrich & Katterfeld 2012, Powder Technology 217:409–417, relate
 μ_r to shape); the normal stiffness is the one that lets the median fragment, landing at
-the 90th percentile of the impact speeds, overlap 10 % of its radius (a soft contact:
-stiffer gives the same pile more slowly). Flight after the first touchdown is the DEM's,
-so the ballistic flight's air drag is not applied to bounces (short and slow).
+the median impact speed, overlap 20 % of its radius (a soft contact: stiffer gives the same
+pile more slowly; at rest the overlap under its own weight is far smaller). Only the bench
+particles on its surface (fewer than 8 bench neighbours within 1.5 spacings, the count
+inside a square lattice) are kept as fixed discs; the inside cannot be touched.
 """
 
 from __future__ import annotations
@@ -31,9 +34,10 @@ import numpy as np
 from rockblast.dem import ContactParams, DEMSystem, DiscState, SettleResult, separate, settle
 from rockblast.dem import ground as ground_walls
 from rockblast.dem import roof as roof_wall
+from rockblast.dem.kernels import find_pairs
 
 RESTITUTION, FRICTION, ROLLING = 0.3, 0.6, 0.3
-OVERLAP = 0.1  # overlap / radius of the median fragment at the reference impact speed
+OVERLAP = 0.2  # overlap / radius of the median fragment at the median impact speed
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,11 +71,21 @@ class Rest:
 
 
 def _stiffness(mass, radius, speed) -> float:
-    """k_n for which the median disc at the 90th-percentile speed overlaps OVERLAP·r:
+    """k_n for which the median disc at the median impact speed overlaps OVERLAP·r:
     ½ m v² = ½ k δ² (module docstring)."""
     m, r = float(np.median(mass)), float(np.median(radius))
-    v = max(float(np.percentile(speed, 90)) if speed.size else 0.0, 2.0)
+    v = max(float(np.median(speed)) if speed.size else 0.0, 2.0)
     return m * v * v / (OVERLAP * r) ** 2
+
+
+def _surface(x, spacing) -> np.ndarray:
+    """Particles with fewer than 8 neighbours within 1.5 spacings (module docstring)."""
+    r = 0.75 * spacing
+    keys = find_pairs(np.ascontiguousarray(x), r, np.ones(len(r), np.uint8), 2 * r.max() * 1.001)
+    count = np.bincount(keys // len(r), minlength=len(r)) + np.bincount(
+        keys % len(r), minlength=len(r)
+    )
+    return count < 8
 
 
 def form_pile(
@@ -85,13 +99,15 @@ def form_pile(
     ground=None,
     roof=None,
     axes=(0, 1),
+    drag=0.0,
     v_rest=0.02,
     t_cap=20.0,
     params: ContactParams | None = None,
 ) -> Rest:
-    """Settle fragments ``movers`` (indices; those in ``flight.index`` enter at their
-    landing) against the fixed ``bench_particles`` (particle rows of ``x``) and
-    ``fixed_fragments`` (module docstring)."""
+    """Fly and settle fragments ``movers`` (indices) from their hand-off state, with air
+    drag factors ``drag`` (per mover, 1/m), against the fixed ``bench_particles`` (particle
+    rows of ``x``) and ``fixed_fragments``; ``flight`` (the ballistic one) gives the impact
+    speeds for the stiffness and the time cap (module docstring)."""
     ax = list(axes)
     movers = np.asarray(movers, np.int64)
     vol = fragments.volume[movers]
@@ -101,26 +117,17 @@ def form_pile(
     v = fragments.velocity[movers][:, ax].astype(float)
     w = np.asarray(getattr(fragments, "omega", np.zeros(fragments.n)), float)
     w = w[movers] if w.ndim == 1 else np.zeros(movers.size)
-    t0 = np.zeros(movers.size)
     land = flight.landing
-    if land is not None and flight.index.size:
-        pos = {int(k): j for j, k in enumerate(flight.index)}
-        for a, k in enumerate(movers):
-            j = pos.get(int(k))
-            if j is None:
-                continue
-            gy = float(ground.height(land.x[j])) if ground is not None else land.y[j]
-            p[a] = (land.x[j], gy + r[a])
-            v[a] = (land.vx[j], land.vy[j])
-            w[a], t0[a] = 0.0, float(land.t[j])
     impact = np.hypot(land.vx, land.vy) if land is not None else np.zeros(0)
     fixed_x = [np.zeros((0, 2))]
     fixed_r = [np.zeros(0)]
     if bench_particles is not None and len(bench_particles):
         bp = np.asarray(x, float).reshape(fragments.label.size, -1)[bench_particles][:, ax]
-        fixed_x.append(bp)
-        fixed_r.append(np.broadcast_to(spacing, (fragments.label.size,))[bench_particles])
-        fixed_r[-1] = fixed_r[-1] / np.sqrt(np.pi)
+        sp = np.broadcast_to(np.asarray(spacing, float), (fragments.label.size,))
+        sp = sp[bench_particles]
+        keep = _surface(bp, sp)
+        fixed_x.append(bp[keep])
+        fixed_r.append(sp[keep] / np.sqrt(np.pi))
     ff = np.asarray(fixed_fragments, np.int64)
     if ff.size:
         fixed_x.append(fragments.centroid[ff][:, ax])
@@ -140,26 +147,15 @@ def form_pile(
         0.5 * np.concatenate([m, mf]) * np.concatenate([r, fr]) ** 2,
         w=np.concatenate([w, np.zeros(nf)]),
         fixed=np.concatenate([np.zeros(movers.size, bool), np.ones(nf, bool)]),
-        t_start=np.concatenate([t0, np.full(nf, -np.inf)]),
+        drag=np.concatenate([np.broadcast_to(drag, movers.shape), np.zeros(nf)]),
     )
     walls = ground_walls(ground) if ground is not None else None
     if roof is not None and walls is not None:
         lo = float(min(state.x[:, 0].min(), 0.0)) - 10.0
         hi = float(state.x[:, 0].max()) + 1e3
         walls = walls + roof_wall(roof, lo, hi)
-    # overlaps removed among the rock that is there from the start (landings come later)
-    early = t0 <= 0.0
-    sub = DiscState(
-        state.x[np.concatenate([early, np.ones(nf, bool)])],
-        np.zeros((int(early.sum()) + nf, 2)),
-        state.r[np.concatenate([early, np.ones(nf, bool)])],
-        state.mass[np.concatenate([early, np.ones(nf, bool)])],
-        state.inertia[np.concatenate([early, np.ones(nf, bool)])],
-        fixed=state.fixed[np.concatenate([early, np.ones(nf, bool)])],
-    )
-    separate(sub, walls)
-    state.x[np.concatenate([early, np.ones(nf, bool)])] = sub.x
+    separate(state, walls)  # the equivalent discs of touching fragments overlap
     system = DEMSystem(state, par, walls)
-    t_end = float(t0.max(initial=0.0)) + t_cap
-    res = settle(system, v_rest=v_rest, t_max=t_end)
+    last = float(np.max(land.t[land.landed], initial=0.0)) if land is not None else 0.0
+    res = settle(system, v_rest=v_rest, t_max=last + t_cap)
     return Rest(movers, state.x[: movers.size].copy(), r, m, vol, p, res, kn, nf)

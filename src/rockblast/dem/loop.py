@@ -12,10 +12,13 @@ from rockblast.dem.kernels import find_pairs, find_wall_contacts, pair_forces, w
 
 
 @njit(cache=True)
-def advance(nsteps, dt, time, st, inv_m, inv_i, t_start, fixed, r, cell, g, par, walls, hist, en):
+def advance(
+    nsteps, dt, time, st, inv_m, inv_i, t_start, fixed, r, drag, cell, g, par, walls, hist, en
+):
     """``st`` = (x, v, w, theta, acc, alpha, fd, td), updated in place; ``walls`` = (a, b,
     corner, before, after); ``hist`` = (pairs, pair ξ, pair M_k, wall keys, wall ξ, wall
-    M_k); ``en`` = (dashpot work, slip work, stored), updated. Returns (time, hist)."""
+    M_k); ``en`` = (dashpot work, slip work, stored), updated; ``drag`` = k·m per disc
+    (the air drag force −½ k m |v| v). Returns (time, hist)."""
     x, v, w, theta, acc, alpha, fd, td = st
     a, b, corner, before, after = walls
     pk, pxi, pmk, wk, wxi, wmk = hist
@@ -60,6 +63,13 @@ def advance(nsteps, dt, time, st, inv_m, inv_i, t_start, fixed, r, cell, g, par,
                 fd, td, e2,
             )  # fmt: skip
             wk = keys
+        for i in range(n):
+            if moving[i] and drag[i] > 0.0:
+                c = -0.5 * drag[i] * np.sqrt(vp[i, 0] ** 2 + vp[i, 1] ** 2)
+                f[i, 0] += c * vp[i, 0]
+                f[i, 1] += c * vp[i, 1]
+                fd[i, 0] += c * vp[i, 0]
+                fd[i, 1] += c * vp[i, 1]
         en[1] += e2[0]
         en[2] = e2[1]
         work = 0.0

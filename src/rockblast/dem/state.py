@@ -60,7 +60,9 @@ class ContactParams:
 class DiscState:
     """Discs: centre ``x`` (n, 2), velocity ``v`` (n, 2), angular velocity ``w`` (n,)
     (counter-clockwise), rotation ``theta``, radius ``r``, ``mass``, ``inertia``; ``fixed``
-    and ``rotates`` masks; ``t_start`` when each disc enters (s)."""
+    and ``rotates`` masks; ``t_start`` when each disc enters (s); ``drag`` the factor
+    k = ρ_air C_D S/m (1/m) of the air drag a = −½ k |v| v (rockblast.ballistics.fly's
+    model; 0: none)."""
 
     x: np.ndarray
     v: np.ndarray
@@ -72,13 +74,14 @@ class DiscState:
     fixed: np.ndarray = None
     rotates: np.ndarray = None
     t_start: np.ndarray = None
+    drag: np.ndarray = None
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         n = np.asarray(self.r).size
         self.x = np.ascontiguousarray(np.asarray(self.x, float).reshape(n, 2))
         self.v = np.ascontiguousarray(np.asarray(self.v, float).reshape(n, 2))
-        for name, default in (("w", 0.0), ("theta", 0.0), ("t_start", -np.inf)):
+        for name, default in (("w", 0.0), ("theta", 0.0), ("t_start", -np.inf), ("drag", 0.0)):
             val = getattr(self, name)
             setattr(self, name, np.full(n, default) if val is None else np.array(val, float))
         self.fixed = np.zeros(n, bool) if self.fixed is None else np.array(self.fixed, bool)

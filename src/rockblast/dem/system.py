@@ -11,7 +11,8 @@ Computations 21:278–303).
 
 Energy bookkeeping (``energies``): kinetic ½mv² + ½Iω², potential −m g·x of the free
 discs, stored spring energy, and the work dissipated by the dashpots and by friction and
-rolling slip since the start; their sum is constant up to the time-integration error.
+rolling slip since the start (air drag, when a disc has a drag factor, is booked with the
+dashpots); their sum is constant up to the time-integration error.
 The dashpots' work is booked as the leapfrog does it: over a step the kinetic energy
 changes by exactly dt Σ ½(Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹), so the dashpot share F_d of the forces
 (and torques) is booked with that same product; the slip work is μ f_n times the slip.
@@ -124,6 +125,11 @@ class DEMSystem:
                     self.wall_keys, self.wall_xi, self.wall_mk, self._par, dt, f, tq, fd, td, en,
                 )  # fmt: skip
                 self.wall_keys = wk
+            # air drag (a = −½ k |v| v) joins the dissipative forces booked with the dashpots
+            drag = -0.5 * (s.drag * s.mass * np.hypot(v[:, 0], v[:, 1]))[:, None] * v
+            drag[~self._moving] = 0.0
+            f += drag
+            fd += drag
         self.dissipated[1] += en[0]
         self.stored = float(en[1])
         self.fd, self.td = fd, td
@@ -162,7 +168,7 @@ class DEMSystem:
         walls = (w.a, w.b, w.corner, w.before, w.after)
         self.time, hist = advance(
             int(nsteps), float(dt), self.time, st, self._inv_m, self._inv_i, s.t_start,
-            s.fixed, s.r, self._cell, self.gravity, self._par, walls, hist, en,
+            s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, walls, hist, en,
         )  # fmt: skip
         self.pairs, self.pair_xi, self.pair_mk, self.wall_keys, self.wall_xi, self.wall_mk = hist
         self.dissipated[:] = en[:2]

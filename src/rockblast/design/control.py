@@ -228,7 +228,11 @@ class RunControl(Model):
     profile the flown fragments land on, (x, y) points with x non-decreasing (e.g. the
     floor in front of the toe, a lower bench), continued level beyond its ends; default
     the floor level y = 0 everywhere. Fragments whose centroid lies below it at hand-off
-    are not flown."""
+    are not flown. ``pile``: how the muck pile is formed after the flight, "collide" (all
+    the broken rock settled with the disc DEM, docs/dem.md) or "deposit" (the flown
+    fragments' areas drawn at their landing points). ``flyrock_time``: a time (from the
+    start, like ``end_time``) at which summary.json reports where the fastest rock is
+    (``flyrock.at_time``); default none."""
 
     end_time: PositiveTime
     output_interval: PositiveTime
@@ -237,6 +241,8 @@ class RunControl(Model):
     handoff_time: PositiveTime | None = None
     handoff_after_firing: Time | None = None
     landing_ground: list[Point2] | None = None
+    pile: Literal["collide", "deposit"] = "collide"
+    flyrock_time: PositiveTime | None = None
 
     @model_validator(mode="after")
     def _order(self) -> RunControl:
