@@ -157,3 +157,29 @@ def test_disc_in_flight_with_drag_lands_where_the_ballistic_integrator_does():
     assert st.x[0, 1] == pytest.approx(0.0, abs=2e-3 * land.x[0])
     e = system.energies()
     assert e["total"] == pytest.approx(0.5 * st.mass[0] * u0 @ u0 + st.mass[0] * G * 5.0, rel=1e-3)
+
+
+def test_dem_is_a_simulation_system_and_resumes_bit_identically():
+    from rockblast.simulation import Simulation
+    from rockblast.simulation.system import System
+
+    def make():
+        st = discs([[0.0, 0.3], [0.25, 0.5]], [0.1, 0.12], RHO, v=[[1.0, 0.0], [-1.0, 0.0]])
+        p = ContactParams(kn=1e7, restitution=0.5, friction=0.5, rolling=0.1)
+        return DEMSystem(st, p, ground(GroundProfile.flat(0.0)))
+
+    a = make()
+    assert isinstance(a, System)
+    sim = Simulation([a])
+    dt = a.stable_dt()
+    for _ in range(400):
+        sim.step(dt)
+    saved = a.get_state()
+    for _ in range(400):
+        sim.step(dt)
+    b = make()
+    b.set_state(saved)
+    for _ in range(400):
+        b.step(dt)
+    assert np.array_equal(a.state.x, b.state.x) and np.array_equal(a.state.w, b.state.w)
+    assert a.energies() == b.energies()
