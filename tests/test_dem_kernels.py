@@ -19,6 +19,7 @@ def _scene(seed=3, n=120):
     inv_i[5:10] = 0.0  # non-rotating
     active = (rng.uniform(size=n) > 0.1).astype(np.uint8)
     x[10], r[10], active[10] = (0.1, 1.1), 0.15, 1  # over the crest: a corner contact
+    x[11:14], r[11:14] = [(1.0, 1.0), (2.0, 1.2), (1.5, 0.5)], (0.6, 0.5, 0.7)  # big ones
     # ground with a crest (convex corner) and a toe, and a roof
     walls = chain([[-5.0, 1.0], [0.0, 1.0], [0.5, 0.0], [6.0, 0.0]]) + roof(2.0, -5.0, 6.0)
     return x, v, w, r, inv_m, inv_i, active, walls
@@ -32,7 +33,8 @@ def test_search_and_contact_forces_agree_with_the_numpy_twins():
     x, v, w, r, inv_m, inv_i, active, walls = _scene()
     par = ContactParams(kn=1e7, restitution=0.4, friction=0.5, rolling=0.2).array()
     dt = 1e-5
-    keys = nb.find_pairs(x, r, active, 2 * r.max())
+    keys = nb.find_pairs(x, r, active, nb.cell_size(r))
+    assert np.sum(2 * r > nb.cell_size(r)) >= 3
     np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
     assert keys.size > 20
     wk = nb.find_wall_contacts(

@@ -19,7 +19,7 @@ ASSUMED (labelled in docs/dem.md): rock–rock restitution e = 0.3 and friction 
 Barton 1973, Eng. Geol. 7:287–332), rolling resistance μ_r = 0.3 standing for the
 fragments' angularity (Wensrich & Katterfeld 2012, Powder Technology 217:409–417, relate
 μ_r to shape); the normal stiffness is the one that lets the median fragment, landing at
-the median impact speed, overlap 20 % of its radius (a soft contact: stiffer gives the same
+half the median impact speed, overlap 20 % of its radius (40 % at the median speed) (a soft contact: stiffer gives the same
 pile more slowly; at rest the overlap under its own weight is far smaller). Only the bench
 particles on its surface (fewer than 8 bench neighbours within 1.5 spacings, the count
 inside a square lattice) are kept as fixed discs; the inside cannot be touched.
@@ -37,7 +37,7 @@ from rockblast.dem import roof as roof_wall
 from rockblast.dem.kernels import find_pairs
 
 RESTITUTION, FRICTION, ROLLING = 0.3, 0.6, 0.3
-OVERLAP = 0.2  # overlap / radius of the median fragment at the median impact speed
+OVERLAP = 0.2  # overlap / radius of the median fragment at half the median impact speed
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,10 +71,10 @@ class Rest:
 
 
 def _stiffness(mass, radius, speed) -> float:
-    """k_n for which the median disc at the median impact speed overlaps OVERLAP·r:
+    """k_n for which the median disc at half the median impact speed overlaps OVERLAP·r:
     ½ m v² = ½ k δ² (module docstring)."""
     m, r = float(np.median(mass)), float(np.median(radius))
-    v = max(float(np.median(speed)) if speed.size else 0.0, 2.0)
+    v = max(0.5 * float(np.median(speed)) if speed.size else 0.0, 2.0)
     return m * v * v / (OVERLAP * r) ** 2
 
 

@@ -40,44 +40,77 @@ KN, KT, E, CT, MU, MUR, ETAR = range(7)
 
 
 @njit(cache=True)
+def _lower(a, v):
+    """First index with a[k] >= v in the sorted ``a`` (binary search)."""
+    lo, hi = 0, a.size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _push(out, m, key):
+    if m == out.size:
+        grown = np.empty(2 * out.size, np.int64)
+        grown[:m] = out[:m]
+        out = grown
+    out[m] = key
+    return out, m + 1
+
+
+@njit(cache=True)
 def find_pairs(x, r, active, cell):
     """Overlapping pairs (i < j) of active discs (δ > 0), keys i·n + j sorted, by a cell
-    list of cell size ``cell`` (≥ the largest diameter): only the 3×3 cells around a disc
-    can hold a disc touching it."""
+    list of cell size ``cell``: two discs no larger than ``cell``/2 that touch lie in
+    neighbouring cells, so only the 3×3 cells around such a disc are searched; a disc
+    larger than that (a few big fragments among many small ones) is tested against all."""
     n = x.shape[0]
     ix = np.floor(x[:, 0] / cell).astype(np.int64)
     iy = np.floor(x[:, 1] / cell).astype(np.int64)
     ix0, iy0 = ix.min() - 1 if n else 0, iy.min() - 1 if n else 0
     ny = (iy.max() - iy0 + 2) if n else 1
     key = (ix - ix0) * ny + (iy - iy0)
+    big = 2.0 * r > cell
     order = np.argsort(key)
     sk = key[order]
-    cap = max(16, 4 * n)
-    out = np.empty(cap, np.int64)
+    out = np.empty(max(16, 4 * n), np.int64)
     m = 0
     for i in range(n):
         if not active[i]:
             continue
+        if big[i]:
+            for j in range(n):
+                if j == i or not active[j] or (big[j] and j < i):
+                    continue
+                dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
+                rr = r[i] + r[j]
+                if dx * dx + dy * dy < rr * rr:
+                    out, m = _push(out, m, min(i, j) * n + max(i, j))
+            continue
         for ddx in range(-1, 2):
             for ddy in range(-1, 2):
                 k = key[i] + ddx * ny + ddy
-                lo = np.searchsorted(sk, k)
-                hi = np.searchsorted(sk, k, side="right")
+                lo = _lower(sk, k)
+                hi = _lower(sk, k + 1)
                 for s in range(lo, hi):
                     j = order[s]
-                    if j <= i or not active[j]:
+                    if j <= i or not active[j] or big[j]:
                         continue
                     dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
                     rr = r[i] + r[j]
                     if dx * dx + dy * dy < rr * rr:
-                        if m == cap:
-                            cap *= 2
-                            grown = np.empty(cap, np.int64)
-                            grown[:m] = out[:m]
-                            out = grown
-                        out[m] = i * n + j
-                        m += 1
+                        out, m = _push(out, m, i * n + j)
     return np.sort(out[:m])
+
+
+def cell_size(r) -> float:
+    """Cell of the search: twice the 90th-percentile radius (the bigger discs are tested
+    against all, :func:`find_pairs`)."""
+    return 2.0 * float(np.percentile(r, 90)) * (1 + 1e-9) if len(r) else 1.0
 
 
 @njit(cache=True)
@@ -90,7 +123,7 @@ def _inertia_term(inv_m, inv_i, r):
 
 @njit(cache=True)
 def _history(old_keys, old_val, key):
-    s = np.searchsorted(old_keys, key)
+    s = _lower(old_keys, key)
     if s < old_keys.size and old_keys[s] == key:
         return old_val[s]
     return 0.0

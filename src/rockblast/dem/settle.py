@@ -73,7 +73,7 @@ def separate(state, walls=None, sweeps=50, tol=1e-3) -> int:
     x, r = state.x, state.r
     inv = state.inv_mass
     act = np.ones(state.n, np.uint8)
-    cell = 2.0 * float(r.max()) * (1 + 1e-9) if state.n else 1.0
+    cell = kernels.cell_size(r)
     for sweep in range(sweeps):
         worst = 0.0
         keys = kernels.find_pairs(x, r, act, cell)

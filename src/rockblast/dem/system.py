@@ -55,7 +55,7 @@ class DEMSystem:
         self._par = params.array()
         self._inv_m = state.inv_mass
         self._inv_i = state.inv_inertia
-        self._cell = 2.0 * float(state.r.max()) * (1 + 1e-9) if state.n else 1.0
+        self._cell = kernels.cell_size(state.r)
         self._wall_arrays = (self.walls.a, self.walls.b, self.walls.corner)
         z, zi = np.zeros(0), np.zeros(0, np.int64)
         self.pairs, self.pair_xi, self.pair_mk = zi, z, z
