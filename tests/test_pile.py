@@ -21,7 +21,7 @@ from rockblast.analysis.handoff import (
 )
 from rockblast.analysis.pile import pile_profile, pile_range, pile_slope
 from rockblast.ballistics import GroundProfile
-from rockblast.errors import InputError
+from rockblast.errors import InputError, InputErrors
 
 G = 9.81
 DX = 0.1
@@ -256,3 +256,21 @@ def test_flyrock_at_time_follows_the_parabola_until_landing():
     assert a["fastest"]["distance_m"] == pytest.approx(xt, rel=1e-9)
     assert a["fastest"]["height_m"] == pytest.approx(yt, rel=1e-9)
     assert a["fastest"]["speed_m_s"] == pytest.approx(math.hypot(u[0], u[1] - G * 0.3), rel=1e-9)
+
+
+def test_run_pile_and_flyrock_time_fields_are_validated():
+    import tomllib
+    from pathlib import Path
+
+    from rockblast.design.model import Design
+
+    root = Path(__file__).resolve().parents[1]
+    doc = tomllib.loads((root / "examples" / "mong_son.toml").read_text())
+    d = Design.model_validate(doc)
+    assert d.run.pile == "deposit" and d.run.flyrock_time == pytest.approx(1.5)
+    doc["run"]["pile"] = "collide"
+    assert Design.model_validate(doc).run.pile == "collide"
+    doc["run"]["pile"] = "drawn"
+    with pytest.raises(InputErrors, match="run.pile") as err:
+        Design.model_validate(doc)
+    assert [e.field for e in err.value.errors] == ["run.pile"]

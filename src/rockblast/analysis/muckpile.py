@@ -19,8 +19,9 @@ ASSUMED (labelled in docs/dem.md): rock–rock restitution e = 0.3 and friction 
 Barton 1973, Eng. Geol. 7:287–332), rolling resistance μ_r = 0.3 standing for the
 fragments' angularity (Wensrich & Katterfeld 2012, Powder Technology 217:409–417, relate
 μ_r to shape); the normal stiffness is the one that lets the median fragment, landing at
-half the median impact speed, overlap 20 % of its radius (40 % at the median speed) (a soft contact: stiffer gives the same
-pile more slowly; at rest the overlap under its own weight is far smaller). Only the bench
+half the median impact speed, overlap 20 % of its radius (40 % at the median speed; a soft
+contact: stiffer gives the same pile more slowly; at rest the overlap under its own weight
+is far smaller). Only the bench
 particles on its surface (fewer than 8 bench neighbours within 1.5 spacings, the count
 inside a square lattice) are kept as fixed discs; the inside cannot be touched.
 """
