@@ -4,26 +4,29 @@ Every broken-rock fragment (every fragment but the unbroken bench) becomes a dis
 equivalent area (2D: A = m/ρ per unit thickness, r = √(A/π)) with its own mass, starting at
 its hand-off centroid with its velocity and spin. The DEM flies it too, under gravity and
 the same quadratic air drag as the ballistic flight (its drag factor k), so fragments meet
-each other, the roof and the ground in flight and after it; the ballistic flight still gives
-the landing points and the flyrock distance (its integrator is exact to the tolerance, the
-DEM's leapfrog to O(dt²)). The bench stays where it is as
-fixed discs at its particles (radius s/√π, the particle's own area); fragments below the
-ground at hand-off are fixed there too. The ground profile is a wall, and a heading's roof
-(and the floor under it) bound the pile. The discs' initial overlaps are removed first
+each other, the roof and the ground in flight and after it; the ballistic flight still
+gives the landing points and the flyrock distance (its integrator is exact to the
+tolerance, the DEM's leapfrog to O(dt²)). The bench stays where it is as fixed discs at its
+particles (radius s/√π, the particle's own area); fragments below the ground at hand-off
+are fixed there too. The ground profile is a wall, and a heading's roof (and the floor
+under it) bound the pile. The discs' initial overlaps are removed first
 (rockblast.dem.separate), then the DEM runs until the kinetic energy falls below a mean
 speed ``v_rest`` or ``t_cap`` after the last landing; the pile is the rest positions.
 
-ASSUMED (labelled in docs/dem.md): rock–rock restitution e = 0.3 and friction μ = 0.6
-(rock on rock, e.g. the normal restitution 0.2–0.4 of rockfall on rock, Chau, Wong & Wu
-2002, Int. J. Rock Mech. Min. Sci. 39:69–77, and sliding friction angles near 30–35°,
-Barton 1973, Eng. Geol. 7:287–332), rolling resistance μ_r = 0.3 standing for the
-fragments' angularity (Wensrich & Katterfeld 2012, Powder Technology 217:409–417, relate
-μ_r to shape); the normal stiffness is the one that lets the median fragment, landing at
-half the median impact speed, overlap 20 % of its radius (40 % at the median speed; a soft
-contact: stiffer gives the same pile more slowly; at rest the overlap under its own weight
-is far smaller). Only the bench
-particles on its surface (fewer than 8 bench neighbours within 1.5 spacings, the count
-inside a square lattice) are kept as fixed discs; the inside cannot be touched.
+ASSUMED (labelled in docs/dem.md): rock–rock restitution e = 0.3 and friction μ = 0.6 (rock
+on rock, e.g. the normal restitution 0.2–0.4 of rockfall on rock, Chau, Wong & Wu 2002,
+Int. J. Rock Mech. Min. Sci. 39:69–77, and sliding friction angles near 30–35°, Barton
+1973, Eng. Geol. 7:287–332), rolling resistance μ_r = 0.9 standing for the fragments'
+angularity (Wensrich & Katterfeld 2012, Powder Technology 217:409–417, relate μ_r to
+shape): a square block resists tipping over its edge with the moment (b/2)·W of its weight
+W on half its side, and b/2 = 0.89 R for the disc of the same area, so μ_r = 0.9 makes the
+disc resist rolling as the square resists tipping (a disc with μ_r = 0.3 rolled 70 m beyond
+the quick Mong Son landings, docs/dem.md); the normal stiffness is the one that lets the
+median fragment, landing at half the median impact speed, overlap 20 % of its radius (40 %
+at the median speed; a soft contact: stiffer gives the same pile more slowly; at rest the
+overlap under its own weight is far smaller). Only the bench particles on its surface
+(fewer than 8 bench neighbours within 1.5 spacings, the count inside a square lattice) are
+kept as fixed discs; the inside cannot be touched.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from rockblast.dem import ground as ground_walls
 from rockblast.dem import roof as roof_wall
 from rockblast.dem.kernels import find_pairs
 
-RESTITUTION, FRICTION, ROLLING = 0.3, 0.6, 0.3
+RESTITUTION, FRICTION, ROLLING = 0.3, 0.6, 0.9
 OVERLAP = 0.2  # overlap / radius of the median fragment at half the median impact speed
 
 
