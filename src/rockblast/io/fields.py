@@ -58,6 +58,7 @@ FLIGHT_UNITS: dict[str, str] = {
     "fragment_size": "m",
     "fragment_mass": "kg/m",
     "fragment_label": "1",
+    "fragment_in_situ": "1",
 }
 # suffixes of monitor and energy column names (docs/output.md, Monitors) -> unit
 _SUFFIX = (
