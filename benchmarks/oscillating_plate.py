@@ -2,7 +2,7 @@
 
 The case of PySPH's ``solid_mech.oscillating_plate`` with H = L = 0.2 m and
 Δx = L/nx (nx = 400: 200,901 plate + 1,827 clamp particles), dt = 1e-6 s, a fixed
-number of steps (shared/reference/benchmarks.md). ``run_rockblast`` measures rockblast;
+number of steps (docs/validation.md, "Speed"). ``run_rockblast`` measures rockblast;
 a ``run_pysph`` with the same signature and result keys can be added beside it, and
 ``main`` prints every code it finds and the ratio.
 

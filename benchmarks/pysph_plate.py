@@ -1,4 +1,4 @@
-"""Peer run: PySPH's elastic oscillating plate scaled as in shared/reference/benchmarks.md.
+"""Peer run: PySPH's elastic oscillating plate scaled as in docs/validation.md ("Speed").
 
 Run by ``benchmarks/oscillating_plate.py`` with an interpreter that has PySPH installed
 (``PYSPH_PYTHON``). The example's Application is subclassed with three changes only:

@@ -1,7 +1,7 @@
 """Vectorised Dormand–Prince 5(4) integration of the point-trajectory model with drag.
 
 State per fragment: (x, y, vx, vy); drag factor k = ρ_air C_D S / m (1/m) per fragment.
-Equation of motion (Bermejo et al., published-cases.md §1; physics.md "Ballistics"):
+Equation of motion (Bermejo et al., published-cases.md §1):
     dv/dt = g − ½ k |v| v,   g = (0, −g).
 
 Every fragment carries its own time and step size, so many fragments advance together as
@@ -34,7 +34,7 @@ _E = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 4
 def rhs(s: np.ndarray, k: np.ndarray, g: float) -> np.ndarray:
     """Time derivative of states ``s`` (n, 4) under gravity and quadratic drag.
 
-    m dv/dt = m g − ½ ρ_air C_D S |v| v  (physics.md, Ballistics), with k = ρ_air C_D S/m.
+    m dv/dt = m g − ½ ρ_air C_D S |v| v  (point mass with quadratic drag), with k = ρ_air C_D S/m.
     """
     vx, vy = s[:, 2], s[:, 3]
     c = 0.5 * k * np.hypot(vx, vy)

@@ -1,6 +1,6 @@
 """Flight of fragments to impact on a ground profile (point-trajectory model with drag).
 
-    m dv/dt = m g − ½ ρ_air C_D S |v| v            (physics.md "Ballistics"; published-cases.md §1)
+    m dv/dt = m g − ½ ρ_air C_D S |v| v            (Bermejo et al.; published-cases.md §1)
 
 k = ρ_air C_D S / m is the drag factor (1/m). Positions are (x, y): x horizontal, y up,
 the plane of flight (the paper's (z, y)). The landing is the first crossing of the path with

@@ -1,8 +1,9 @@
 """Borehole (explosion) pressure for coupled and decoupled charges.
 
 SI throughout: densities kg/m³, speeds m/s, pressures Pa. The forms are the textbook
-estimates used to load blasthole walls in engineering models (physics.md "Blast engineering
-models"; published-cases.md §4, Cui, Liu, Xie & Qian, Front. Earth Sci. 2023, 10:1036339):
+estimates used to load blasthole walls in engineering models (Persson, Holmberg & Lee,
+Rock Blasting and Explosives Engineering, 1994; published-cases.md §4, Cui, Liu, Xie &
+Qian, Front. Earth Sci. 2023, 10:1036339):
 
 * detonation pressure with γ ≈ 3 products: P_CJ ≈ ρ0 D²/4;
 * explosion state (products at constant volume, coupled charge): P_b ≈ ρ0 D²/8 = P_CJ/2;
@@ -26,12 +27,12 @@ def detonation_pressure(rho0, vod):
 
 def explosion_pressure(rho0, vod):
     """Coupled borehole (explosion-state) pressure P_b ≈ ρ0 D²/8, half of P_CJ (Persson et
-    al. 1994; physics.md)."""
+    al. 1994)."""
     return np.asarray(rho0, float) * np.asarray(vod, float) ** 2 / 8.0
 
 
 def decoupled_pressure_diameter(pb, charge_diameter, hole_diameter, exponent=2.6):
-    """Decoupled borehole pressure P_b (d_c/d_h)^2.6 (physics.md; empirical exponent)."""
+    """Decoupled borehole pressure P_b (d_c/d_h)^2.6 (empirical exponent; Persson et al. 1994)."""
     return (
         np.asarray(pb, float)
         * (np.asarray(charge_diameter, float) / np.asarray(hole_diameter, float)) ** exponent
@@ -40,7 +41,7 @@ def decoupled_pressure_diameter(pb, charge_diameter, hole_diameter, exponent=2.6
 
 def decoupled_pressure_volume(pb, charge_volume, hole_volume, gamma=3.0):
     """Decoupled borehole pressure P_b (V_c/V_h)^γ: isentropic expansion of the products
-    from the charge volume into the hole volume (physics.md)."""
+    from the charge volume into the hole volume (Persson et al. 1994)."""
     return (
         np.asarray(pb, float)
         * (np.asarray(charge_volume, float) / np.asarray(hole_volume, float)) ** gamma

@@ -1,6 +1,6 @@
 """Empirical flyrock ranges: Lundborg, Richards & Moore, McKenzie.
 
-Arguments in SI (m, kg/m, kg, kg/m³); ranges in m. Formulas as in physics.md:
+Arguments in SI (m, kg/m, kg, kg/m³); ranges in m. Formulas:
 * Lundborg, Persson, Ladegaard-Pedersen & Holmberg, "Keeping the lid on flyrock in open-pit
   blasting", Eng. Min. J. 176 (1975) 95–100: L_max = 260 d^(2/3), d in inches.
 * Richards & Moore, "Flyrock control – by chance or design", Proc. 30th ISEE Annual Conf.

@@ -6,7 +6,7 @@ Sources: Cunningham, "The Kuz-Ram model for prediction of fragmentation from bla
 estimations and the Kuz-Ram model – four years on", 2nd Symp., Keystone 1987; Cunningham,
 "The Kuz-Ram fragmentation model – 20 years on", Brighton Conf. Proc., EFEE 2005;
 Ouchterlony, "The Swebrec function: linking fragmentation by blasting and crushing",
-Mining Technology (Trans. IMM A) 114 (2005) A29–A44. Formulas as in physics.md.
+Mining Technology (Trans. IMM A) 114 (2005) A29–A44.
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def uniformity_index(
     column_charge=None,
     staggered=False,
 ):
-    """Rosin–Rammler uniformity n (Cunningham 1987/2005, physics.md):
+    """Rosin–Rammler uniformity n (Cunningham 1987/2005):
     n = (2.2 − 14B/d) √((1 + S/B)/2) (1 − W/B) (|BCL − CCL|/L + 0.1)^0.1 (L/H), ×1.1 if
     staggered. B, S, W, L, H in m; d enters in mm (the argument is in m). The
     bottom/column-charge term applies to two-charge columns; it is 1 when they are not given.

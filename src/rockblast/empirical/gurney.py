@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-#: √(2E) in m/s: Comp B confirmed; TNT and PETN unverified (physics.md).
+#: √(2E) in m/s: Comp B confirmed; TNT and PETN unverified (Kennedy 1970, in Cooper,
+#: Explosives Engineering, 1996, ch. 27).
 GURNEY_VELOCITY = {"Comp B": 2700.0, "TNT": 2440.0, "PETN": 2930.0}
 
 

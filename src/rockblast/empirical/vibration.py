@@ -17,7 +17,8 @@ def scaled_distance(distance, charge_per_delay):
 
 
 def usbm_ppv(distance, charge_per_delay, k, beta):
-    """PPV = K (R/√W)^(−β), K and β site constants (USBM; physics.md)."""
+    """PPV = K (R/√W)^(−β), K and β site constants (USBM: Duvall & Fogelson 1962,
+    RI 5968)."""
     return k * scaled_distance(distance, charge_per_delay) ** (-beta)
 
 
@@ -36,8 +37,9 @@ def holmberg_persson_ppv(
 
     q the linear charge (kg/m), x along the hole, the point at distance r0 from the hole
     axis, level x0 along it. K = 700 mm/s, α = 0.7, β = 1.5 are the usual constants
-    (unverified, physics.md). The integral is evaluated with x − x0 = r0 tan φ, which makes
-    the integrand r0^(1−β/α) cos^(β/α − 2)φ smooth over the charge; adaptive quadrature.
+    (Holmberg & Persson 1979; unverified). The integral is evaluated with x − x0 = r0 tan φ,
+    which makes the integrand r0^(1−β/α) cos^(β/α − 2)φ smooth over the charge; adaptive
+    quadrature.
     """
     r0, x0, xt, xb = np.broadcast_arrays(
         *(np.asarray(a, float) for a in (r0, x0, charge_top, charge_bottom))

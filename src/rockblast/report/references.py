@@ -1,7 +1,7 @@
 """Published outcomes that a run is compared with, kept as data in one place.
 
-Numbers are copied from ``shared/reference/cases.md``; each table names its source paper.
-The accuracy targets are the project's (issue 5), not the paper's.
+Numbers are copied from the papers (docs/published-cases.md); each table names its source
+paper. The accuracy targets are the project's, not the paper's.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ EL_ALJIBE = FaceReference(
     source=(
         'Bermejo, Navarro, Sanchidrián, Segarra & Castedo, "SPH modelling of rock '
         'blasting: calibration from bench face movement data" (UPM; EU project SLIM); '
-        "shared/reference/cases.md §1"
+        "docs/published-cases.md §1"
     ),
     model_label="paper's LS-DYNA model",
     bench_height_m=11.6,
