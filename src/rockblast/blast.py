@@ -91,7 +91,7 @@ PROFILE_TIMES = 7  # face profiles drawn over the SPH phase (first and last snap
 
 
 def _face_profiles(design, case, folder) -> dict | None:
-    """Rock face profiles at a few snapshot times (issue 5), in the summary's units."""
+    """Rock face profiles at a few snapshot times, in the summary's units."""
     from rockblast.analysis import face_profile_history
     from rockblast.assembly.particles import ROCK
     from rockblast.io.hdf5 import list_snapshots, read_snapshot

@@ -362,7 +362,7 @@ def face_profile(
 def face_profile_history(
     snapshots, is_rock, bin_width, height_range, direction=1.0, distance_axis=0, height_axis=1
 ) -> dict:
-    """Face profiles of a run over time (issue 5: "face profiles over time").
+    """Face profiles of a run over time ("face profiles over time").
 
     ``snapshots``: dicts with ``time``, ``x`` and ``id`` (as read by
     :func:`rockblast.io.hdf5.read_snapshot`); ``is_rock``: boolean per particle id (the

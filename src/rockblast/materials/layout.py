@@ -28,7 +28,7 @@ STRENGTH_ELASTIC = 1  # [G]
 STRENGTH_VON_MISES = 2  # [G, Y0, H]                 H: linear hardening modulus
 # [G, alpha, k, t_cut]  sqrt(J2) + alpha I1 = k; t_cut: tension cap on p
 STRENGTH_DRUCKER_PRAGER = 3
-STRENGTH_RHT = 4  # layout owned by materials/strength/rht.py (issue 4)
+STRENGTH_RHT = 4  # layout owned by materials/strength/rht.py
 STRENGTH_JH2 = 5
 STRENGTH_SOIL_AND_FOAM = 6  # [G, K_unload, a0, a1, a2, p_cut]  sqrt(J2) <= sqrt(a0 + a1 p + a2 p^2)
 

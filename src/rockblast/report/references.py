@@ -64,11 +64,11 @@ EL_ALJIBE = FaceReference(
     response_model_ms=(20.7, 20.9, 23.1, 23.1, 21.3),
     map_times_s=(0.030, 0.060),
     targets=Targets(
-        velocity_mape_percent=15.0,
-        response_mape_percent=15.0,
+        velocity_mape_percent=10.0,
+        response_mape_percent=8.0,
         response_band_ms=(20.0, 28.0),
         convex=True,
-        source="rockblast issue 5",
+        source="rockblast's targets for this case (about the paper's own model's errors)",
     ),
     labels=("1", "2", "3", "4", "5"),
 )

@@ -1,4 +1,4 @@
-"""The energy balance of a run, recorded while it runs (issue 16).
+"""The energy balance of a run, recorded while it runs.
 
 For every system of the solver (a lone SPH solver, or a :class:`Simulation` of SPH and
 FEM systems) the recorder adds up, at each output:

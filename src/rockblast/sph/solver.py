@@ -429,7 +429,7 @@ class SPHSolver:
         self._rebuild(positions=self._x_build)
         self._eos()  # V = m/ρ for the next step's kinematics
         # p and c as checkpointed: the step's own pressure has the damage models' tensile
-        # limits, which the start-up EOS pass lacks (resume was not bit-identical, issue 18)
+        # limits, which the start-up EOS pass lacks (else a resume is not bit-identical)
         self.state.p[...] = state["p"]
         self.state.c[...] = state["c"]
 
