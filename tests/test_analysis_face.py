@@ -163,3 +163,18 @@ def test_face_profile_history_follows_a_translating_face_and_ignores_non_rock():
     z_low = np.arange(0.05, 4.0, 0.5)
     for k, t in enumerate(h["time_s"]):
         np.testing.assert_allclose(h["front_m"][k], -0.5 * z_low + 10.0 * t, atol=1e-12)
+
+
+def test_displacement_onset_of_a_uniformly_accelerated_cluster():
+    """x = x0 + ½ a (t − t1)² after t1 reaches the threshold d at t1 + √(2d/a); the sampled
+    record's linear interpolation is within (Δt·a·t_onset)·Δt of it."""
+    from rockblast.analysis.face import displacement_onset_time
+
+    t = np.linspace(0.0, 0.02, 2001)
+    a, t1 = 2.0e3, 4e-3
+    s = np.where(t > t1, 0.5 * a * (t - t1) ** 2, 0.0)
+    direction = np.array([np.cos(0.3), np.sin(0.3)])
+    x = np.array([1.0, 2.0]) + s[:, None] * direction
+    exact = t1 + np.sqrt(2 * 0.01 / a)
+    assert displacement_onset_time(t, x, 0.01) == pytest.approx(exact, abs=2e-7)
+    assert np.isnan(displacement_onset_time(t, x, 10.0))

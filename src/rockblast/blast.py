@@ -48,7 +48,7 @@ def _face_results(design, case, monitors) -> list[dict]:
     """Steady velocity and response times of every face cluster (Bermejo et al.'s definitions);
     the speed at the end of the record beside them, the only velocity there is when no
     plateau was found (``plateau_found`` false: the steady value is the flattest window's)."""
-    from rockblast.analysis.face import face_response, face_speed
+    from rockblast.analysis.face import displacement_onset_time, face_response, face_speed
 
     rows = []
     centres = design.monitor_points()
@@ -78,6 +78,9 @@ def _face_results(design, case, monitors) -> list[dict]:
                 "velocity_m_s": float(r.steady_velocity),
                 "response_time_ms": float(r.response_time * 1e3),
                 "first_motion_ms": float(r.first_motion * 1e3),
+                "displacement_onset_ms": _finite_or_none(
+                    displacement_onset_time(t, h[:, 2 : 2 + dim]) * 1e3
+                ),
                 "plateau_found": bool(r.plateau.found),
                 "end_velocity_m_s": float(face_speed(v)[-1]),
                 "end_time_ms": float(t[-1] * 1e3),
@@ -85,6 +88,11 @@ def _face_results(design, case, monitors) -> list[dict]:
             }
         )
     return rows
+
+
+def _finite_or_none(value) -> float | None:
+    """JSON has no NaN: a value that never occurred is null."""
+    return float(value) if np.isfinite(value) else None
 
 
 PROFILE_TIMES = 7  # face profiles drawn over the SPH phase (first and last snapshot among them)

@@ -72,6 +72,21 @@ def crossing_time(t, v, level, hold=1) -> float:
     return float(t[i - 1] + (level - v[i - 1]) * (t[i] - t[i - 1]) / (v[i] - v[i - 1]))
 
 
+#: Displacement that counts as the start of the face's motion (m). ASSUMED: 10 mm, a few
+#: pixels of a high-speed video framing a bench face; the tracked motion of Bermejo et al.
+#: starts when a fragment is seen to move, which this stands for.
+ONSET_DISPLACEMENT = 0.01
+
+
+def displacement_onset_time(t, x, threshold=ONSET_DISPLACEMENT) -> float:
+    """First time the displacement |x(t) − x(t₀)| of a cluster's centre reaches
+    ``threshold`` (m), linearly interpolated (:func:`crossing_time`); nan if never. For
+    x = x₀ + ½a(t − t₁)² after t₁ this is t₁ + √(2·threshold/a)."""
+    t = np.asarray(t, float)
+    x = np.asarray(x, float).reshape(len(t), -1)
+    return crossing_time(t, np.linalg.norm(x - x[0], axis=1), threshold)
+
+
 def smooth_history(t, v, window=None):
     """Savitzky–Golay smoothing (quadratic, Savitzky & Golay, Anal. Chem. 36 (1964) 1627) on
     the uniform grid. Default window: a quarter of the 10–90 % rise time of a first, light
