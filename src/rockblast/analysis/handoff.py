@@ -460,6 +460,8 @@ def hand_off(
             **(dem or {}),
         )
         px, pv, pw, pm = rest.x[:, 0], rest.volume, 2 * rest.radius, rest.mass
+    elif flight.landing is None:  # nothing flew: an empty pile
+        px = pv = pw = pm = np.zeros(0)
     else:
         px, pv = flight.end[landed, 0], flight.volume[landed]
         pw, pm = flight.size[landed], flight.mass[landed]
