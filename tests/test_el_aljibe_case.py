@@ -77,15 +77,17 @@ def test_quick_writes_the_run_folder(quick):
 
 @pytest.mark.validation
 def test_default_resolution_meets_the_accuracy_targets(tmp_path):
-    """Issue 5 targets at the default resolution: MAPE of face velocity and response time
-    against the test ≤ 15 % (the paper's LS-DYNA model: 10.3 % and 8.4 %)."""
+    """The project's targets at the default resolution: MAPE of face velocity ≤ 10 % and of
+    response time ≤ 8 % against the test (the paper's LS-DYNA model: 10.4 % and 8.4 %); a
+    velocity profile peaking inside the face. Not met today (docs/validation.md)."""
     summary = run_blast(load_design(DESIGN), output=tmp_path)
     v = np.array([r["velocity_m_s"] for r in summary["face"]])
     t = np.array([r["response_time_ms"] for r in summary["face"]])
     v_err = np.mean(np.abs(v - np.array(REF.velocity_test_m_s)) / np.array(REF.velocity_test_m_s))
     t_err = np.mean(np.abs(t - np.array(REF.response_test_ms)) / np.array(REF.response_test_ms))
-    assert v_err <= 0.15 and t_err <= 0.15, (v_err, t_err)
+    assert v_err <= 0.10 and t_err <= 0.08, (v_err, t_err)
     assert np.all((t >= 20.0) & (t <= 28.0))
+    assert int(np.argmax(v)) not in (0, len(v) - 1), v  # peak inside the face
 
 
 def test_quick_face_profiles_start_on_the_design_face_and_move_out(quick):

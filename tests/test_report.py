@@ -115,15 +115,15 @@ def test_report_table_errors_and_notes(tmp_path):
     md = write_report(
         folder, summary, figures=("velocity_height", "response_burden", "velocity_history", "pile")
     ).read_text()
-    # velocity: every row +20 %, MAPE 20 % > 15 % target: missed by 5.0 points
+    # velocity: every row +20 %, MAPE 20 % > 10 % target: missed by 10.0 points
     row = table_row(md, "1 (9.72 m)")
     assert row[1:4] == ["14.03", f"{14.03 * 1.2:.2f}", "+20.0"]
     assert row[4:6] == ["17.50", f"{100 * (17.5 - 14.03) / 14.03:+.1f}"]
     mapes = [r for r in md.splitlines() if r.startswith("| MAPE")]
     assert [c.strip() for c in mapes[0].strip("|").split("|")][3] == "20.0"
     assert [c.strip() for c in mapes[1].strip("|").split("|")][3] == "5.0"
-    assert "Face velocity MAPE: 20.0 % against the target ≤ 15 %: **missed** by 5.0" in md
-    assert "Response time MAPE: 5.0 % against the target ≤ 15 %: met" in md
+    assert "Face velocity MAPE: 20.0 % against the target ≤ 10 %: **missed** by 10.0" in md
+    assert "Response time MAPE: 5.0 % against the target ≤ 8 %: met" in md
     assert "Response times within 20–28 ms: met for every fragment." in md
     assert re.search(r"convex with its peak inside the face \(η = 0\.\d\d\); target met", md)
     assert "| particles | " in md and "| wall time | 42.0 s (0.7 min) |" in md
@@ -140,7 +140,7 @@ def test_response_outside_the_band_is_reported_with_the_margin(tmp_path):
     assert "Response times within 20–28 ms: **missed** for" in md
     assert f"5 (3.02 m): {24.5 * 1.2:.1f} ms ({24.5 * 1.2 - 28:+.1f} ms beyond)" in md
     assert "1 (9.72 m):" not in md.split("**missed** for")[1].splitlines()[0]
-    assert "Face velocity MAPE: 0.0 % against the target ≤ 15 %: met" in md
+    assert "Face velocity MAPE: 0.0 % against the target ≤ 10 %: met" in md
 
 
 def test_rows_without_a_cluster_are_left_out(tmp_path):
