@@ -85,6 +85,8 @@ def test_cavity_wall_faces_carry_the_projected_hole():
         )
 
 
+# 87 s on 2 cores: behind the marker to keep the default suite under 20 minutes
+@pytest.mark.validation
 def test_slow_pulse_decays_as_lame():
     """Slow pulse: quasi-static, α = 2. Tolerance ±0.15: at the peak the ring medians scatter
     about Lamé by up to ~10 % over r/a = 2–5 (a factor 2.5 in r), a slope error of
