@@ -335,39 +335,18 @@ def test_products_lit_after_the_hole_vented_come_in_whole():
 def test_venting_run_resumes_bit_for_bit_through_an_hdf5_checkpoint(tmp_path):
     """A venting load inside the solver: checkpoint through write/read_checkpoint (HDF5),
     run on, restore into a fresh solver and run the same steps: identical states."""
-    from rockblast.run.checkpoint import read_checkpoint, write_checkpoint
-    from rockblast.verification.pulse_cavity import circular_cavity_wall, pulse_cavity
-    from rockblast.verification.setups import lattice
+    from resume_check import assert_same_state, cavity_with_load, checkpoint_and_resume
 
-    a, dx, L = 0.1, 0.025, 0.6
     par = np.array([1000.0, 0.0, 0.0, 4.0, 1.0, 0.4, 2.5e8])
 
-    def make():
-        s = pulse_cavity(a=a, dx=dx, extent=L, period=1e-3).solver()
-        x = lattice([0.0, 0.0], [L, L], dx)
-        wall = circular_cavity_wall(x, dx, np.hypot(x[:, 0], x[:, 1]) < a)
-        s.loads[0] = BoreholeLoad(
+    def load(s, wall, dx):
+        return BoreholeLoad(
             wall, [(par, 5000.0)], s.state.x[wall.particle], dx, vent_area=0.02, plug_density=2000.0
         )
-        return s
 
-    s = make()
-    for _ in range(30):
-        s.step(s.stable_dt())
-    path = tmp_path / "c.h5"
-    write_checkpoint(path, s.get_state(), {"x": 1}, s.time, s.step_count)
-    for _ in range(40):
-        s.step(s.stable_dt())
+    s, r = checkpoint_and_resume(lambda: cavity_with_load(load), tmp_path / "c.h5")
     assert s.loads[0].vented[0] and 0.0 < s.loads[0].lost[0] < 1.0
-    r = make()
-    r.set_state(read_checkpoint(path)[0])
-    for _ in range(40):
-        r.step(r.stable_dt())
-    A, B = s.get_state(), r.get_state()
-    for k, v in A.items():
-        if isinstance(v, np.ndarray):
-            assert np.array_equal(v, B[k], equal_nan=True), k
-    assert A["time"] == B["time"]
+    assert_same_state(s, r)
 
 
 # ------------------------------------------------------------ the gas-column option

@@ -404,42 +404,21 @@ def test_state_round_trips_and_a_resumed_column_is_bit_identical(emulsion):
 def test_column_run_in_the_solver_resumes_bit_for_bit(tmp_path):
     """The column inside the SPH solver (the pulse-cavity case, its depth along x):
     checkpoint through HDF5, run on, restore into a fresh solver: identical states."""
-    from rockblast.run.checkpoint import read_checkpoint, write_checkpoint
-    from rockblast.verification.pulse_cavity import circular_cavity_wall, pulse_cavity
-    from rockblast.verification.setups import lattice
+    from resume_check import assert_same_state, cavity_with_load, checkpoint_and_resume
 
-    a, dx, L = 0.1, 0.025, 0.6
     par = np.array([1000.0, 0.0, 0.0, 4.0, 1.0, 0.4, 2.5e8])
 
-    def make():
-        s = pulse_cavity(a=a, dx=dx, extent=L, period=1e-3).solver()
-        x = lattice([0.0, 0.0], [L, L], dx)
-        wall = circular_cavity_wall(x, dx, np.hypot(x[:, 0], x[:, 1]) < a)
+    def load(s, wall, dx):
         wall.depth = s.state.x[wall.particle, 0].copy()
         wall.t_light = wall.depth / 5000.0
-        s.loads[0] = GasColumnLoad(
+        return GasColumnLoad(
             wall, [(par, 5000.0)], s.state.x[wall.particle], dx, vent_area=0.02,
             plug_density=2000.0, perimeter=2.0, friction=0.0,
         )  # fmt: skip
-        return s
 
-    s = make()
-    for _ in range(30):
-        s.step(s.stable_dt())
-    path = tmp_path / "c.h5"
-    write_checkpoint(path, s.get_state(), {"x": 1}, s.time, s.step_count)
-    for _ in range(40):
-        s.step(s.stable_dt())
+    s, r = checkpoint_and_resume(lambda: cavity_with_load(load), tmp_path / "c.h5")
     assert s.loads[0].lit.all() and s.loads[0].budget[0, 1] > 0.0
-    r = make()
-    r.set_state(read_checkpoint(path)[0])
-    for _ in range(40):
-        r.step(r.stable_dt())
-    A, B = s.get_state(), r.get_state()
-    for k, v in A.items():
-        if isinstance(v, np.ndarray):
-            assert np.array_equal(v, B[k], equal_nan=True), k
-    assert A["time"] == B["time"]
+    assert_same_state(s, r)
 
 
 # ------------------------------------------------------------ venting through damage

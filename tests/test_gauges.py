@@ -91,7 +91,7 @@ def test_gauges_of_a_synthetic_run_give_back_their_law(tmp_path):
         assert r["ppv_mm_s"] == pytest.approx(ppv, rel=1e-3)  # the sampled pulse's peak
         assert r["peak_pressure_mpa"] == pytest.approx(1.0, rel=1e-3)
     fit = gg.fit_table(rows)
-    assert fit["k"] == pytest.approx(K, rel=0.01) and fit["beta"] == pytest.approx(BETA, rel=0.01)
+    assert fit["k"] == pytest.approx(K, rel=2e-3) and fit["beta"] == pytest.approx(BETA, rel=2e-3)
     fig = gg.plot_gauge_histories(hist, tmp_path / "g.png", title="el_aljibe, preset quick")
     pressure, speed, mises = fig.axes
     line = pressure.get_lines()[0]
@@ -119,3 +119,19 @@ def test_report_has_the_gauge_section(tmp_path):
     assert f"PPV = {K:.4g} (R/√W)^−{BETA:.3g} mm/s" in text
     assert "![Gauge histories](gauges.png)" in text and "(ppv.png)" in text
     assert "| gauge_back_4m |" in text
+
+
+def test_charge_distance_by_hand():
+    """El Aljibe's gauge 2 m behind the hole, (−8.5, 6) m: the hole axis from the collar
+    c = (−7.402, 11.6) m with unit direction u = (sin 11.5°, −cos 11.5°); the charge runs
+    from 2.5 m to 12.9 m along it. The point's foot lies inside the charge, so the
+    distance is the perpendicular |(p − c) × u|; before any hole fired, all count."""
+    d = load_design(ROOT / "examples" / "el_aljibe.toml")
+    i = np.radians(11.5)
+    u = np.array([np.sin(i), -np.cos(i)])
+    r = np.array([-8.5, 6.0]) - np.array([-7.402, 11.6])
+    along = r @ u
+    assert 2.5 < along < 12.9
+    expected = abs(r[0] * u[1] - r[1] * u[0])
+    assert gg.charge_distance(d, [-8.5, 6.0]) == pytest.approx(expected, rel=1e-12)
+    assert gg.charge_distance(d, [-8.5, 6.0], time=-1.0) == pytest.approx(expected, rel=1e-12)

@@ -21,14 +21,6 @@ from rockblast.io.runfolder import RunFolder
 DEFAULT_MONITOR_SAMPLES = 4000  # cluster samples over a run when the design sets no interval
 
 
-def face_burden(design, point) -> float:
-    """Burden of a face point: its distance to the nearest borehole axis
-    (:func:`rockblast.design.derived.point_burden`, the definition the face was built with)."""
-    from rockblast.design.derived import point_burden
-
-    return point_burden(design, point)
-
-
 def _monitors(case, every: int):
     from rockblast.run.monitors import ClusterMonitor, PointMonitor
 
@@ -49,6 +41,7 @@ def _face_results(design, case, monitors) -> list[dict]:
     the speed at the end of the record beside them, the only velocity there is when no
     plateau was found (``plateau_found`` false: the steady value is the flattest window's)."""
     from rockblast.analysis.face import displacement_onset_time, face_response, face_speed
+    from rockblast.design.derived import point_burden
 
     rows = []
     centres = design.monitor_points()
@@ -74,7 +67,7 @@ def _face_results(design, case, monitors) -> list[dict]:
             {
                 "name": m.name,
                 "height_m": float(height if height is not None else centre[1]),
-                "burden_m": face_burden(design, centre),
+                "burden_m": point_burden(design, centre),
                 "velocity_m_s": float(r.steady_velocity),
                 "response_time_ms": float(r.response_time * 1e3),
                 "first_motion_ms": float(r.first_motion * 1e3),
@@ -313,7 +306,8 @@ def run_blast(
 def _design_outcomes(design) -> dict:
     """The design's empirical outcomes for the summary: ``kuz_ram`` (analysis.distribution.
     kuz_ram_of; None for a heading) and ``charge_per_delay_kg`` (the largest charge fired
-    within 8 ms, for the gauges' scaled distance; real hole charges)."""
+    within the vibration laws' delay window (empirical.vibration.DELAY_WINDOW_S), for the
+    gauges' scaled distance; real hole charges)."""
     from rockblast.analysis.distribution import kuz_ram_of
     from rockblast.design import blast_summary
     from rockblast.empirical.vibration import charge_per_delay

@@ -63,7 +63,7 @@ def core_particles(design, lay: HoleLayout, loading: str) -> ParticleSet:
     s0 = lay.spacings[0]
     u = cells.centre[:, 0]
     # a 2D section standing for a row: the stretch above the charge is rock (the row's)
-    row = design.dimension == 2 and getattr(design.bench, "stemming_section", "slot") == "row"
+    row = design.dimension == 2 and design.bench.stemming_section == "row"
     parts = [
         make_set(
             x[rock],

@@ -9,7 +9,7 @@ the simulation at its ``t_start`` (a fragment landing from its flight).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -75,7 +75,6 @@ class DiscState:
     rotates: np.ndarray = None
     t_start: np.ndarray = None
     drag: np.ndarray = None
-    extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         n = np.asarray(self.r).size

@@ -24,6 +24,7 @@ import numpy as np
 
 from rockblast.errors import InputError
 from rockblast.io.csv import write_history_csv
+from rockblast.io.hdf5 import NODE_FIELDS
 from rockblast.io.results import Record, RunResults
 
 FORMATS = ("vtu", "vtkhdf", "csv")
@@ -73,7 +74,7 @@ def write_mesh_vtu(path: Path, rec: Record) -> Path:
     conn = np.asarray(rec["conn"], np.int64)
     nn = len(rec["x"])
     data = _point_data(rec, skip=("x", "conn"))
-    point = {k: v for k, v in data.items() if len(v) == nn and k in ("v", "acc", "mass")}
+    point = {k: v for k, v in data.items() if len(v) == nn and k in NODE_FIELDS}
     cell = {k: [v] for k, v in data.items() if k not in point}
     mesh = meshio.Mesh(_points(rec["x"]), [(_CELL[conn.shape[1]], conn)], point, cell)
     meshio.write(path, mesh)

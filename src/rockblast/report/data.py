@@ -132,13 +132,15 @@ def load_flight(folder) -> dict | None:
     return data
 
 
-def pile_from(summary: dict, folder=None):
+def pile_from(summary: dict, folder=None, flight=None):
     """Pile profile ``(x, height)`` of a run: ``summary["pile"]["profile"]`` (``x_m``,
-    ``height_m``) if present, else the run folder's ``flight.h5``; None if neither."""
+    ``height_m``) if present, else ``flight`` (already loaded) or the run folder's
+    ``flight.h5``; None if neither."""
     prof = (summary.get("pile") or {}).get("profile")
     if prof and prof.get("x_m") is not None:
         return np.asarray(prof["x_m"], float), np.asarray(prof["height_m"], float)
-    flight = load_flight(folder) if folder is not None else None
+    if flight is None and folder is not None:
+        flight = load_flight(folder)
     if flight is not None and "pile_x" in flight:
         return flight["pile_x"], flight["pile_height"]
     return None

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockblast.empirical.vibration import fit_usbm, scaled_distance
+from rockblast.empirical.vibration import DELAY_WINDOW_S, fit_usbm, scaled_distance
 from rockblast.io.csv import read_history_csv
 from rockblast.report.canvas import _save, new_figure
 
@@ -234,7 +234,7 @@ def report_section(folder, summary, design, want, figure, site, tag) -> list[str
     if rows:
         lines += [
             f"Peak particle velocity of {len(rows)} gauges against the scaled distance "
-            f"R/√W, W = {w:.3g} kg the largest charge per 8 ms delay"
+            f"R/√W, W = {w:.3g} kg the largest charge per {DELAY_WINDOW_S * 1e3:g} ms delay"
             + (" (the section's holes; a real row fires more)" if design.dimension == 2 else "")
             + ", R the distance to the nearest charge fired by the time of the PPV.",
             "",

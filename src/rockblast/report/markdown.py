@@ -20,7 +20,7 @@ from rockblast.analysis.face import compare, fit_velocity_height
 from rockblast.report import figures as fg
 from rockblast.report.data import load_flight, pile_from, read_clusters
 from rockblast.report.energy_plot import plot_energy_file
-from rockblast.report.fragmentation import distribution_figure, fragmentation_lines
+from rockblast.report.fragmentation import _fmt, distribution_figure, fragmentation_lines
 from rockblast.report.gauges import report_section as _gauges
 from rockblast.report.references import FaceReference, references_for
 
@@ -71,10 +71,6 @@ def match_rows(face_height, reference: FaceReference, tol=HEIGHT_TOL) -> list[in
         d = np.abs(np.asarray(face_height, float) - h)
         out.append(int(np.nanargmin(d)) if d.size and np.nanmin(d) < tol else None)
     return out
-
-
-def _fmt(v, spec=".2f", unit=""):
-    return "–" if v is None or not np.isfinite(v) else f"{v:{spec}}{unit}"
 
 
 def _target_note(what, value, target, model=None):
@@ -527,7 +523,7 @@ def _trajectories(flight, path, tag="", design=None):
 
 
 def _pile(summary, folder, flight, path, tag=""):
-    pile = pile_from(summary, folder)
+    pile = pile_from(summary, folder, flight)
     if pile is None:
         return False
     ground = (

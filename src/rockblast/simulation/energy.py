@@ -166,9 +166,9 @@ class EnergyRecorder:
             st = s.state
             for j, load in self._loads(k):
                 rows, f = load_force(load, st, solver.time)
-                self.prev[f"{k}_load{j}_f"], self.prev[f"{k}_load{j}_v"] = f, st.v[rows].copy()
+                self.prev[f"{k}_load{j}_f"], self.prev[f"{k}_load{j}_v"] = f, st.v[rows]
             rows = _rows(st, self._dash[k])
-            v = st.v[rows].copy()  # the first force pass pushed with the initial velocity
+            v = st.v[rows]  # the first force pass pushed with the initial velocity
             self.prev[f"{k}_dash_f"], self.prev[f"{k}_dash_v"] = dashpot_force(s, rows, v), v
 
     def before_step(self, solver, dt: float) -> None:
@@ -189,13 +189,13 @@ class EnergyRecorder:
             for j, load in self._loads(k):
                 key = f"{k}_load{j}"
                 rows, f = load_force(load, st, solver.time, inv)
-                v = st.v[rows].copy()
+                v = st.v[rows]
                 a["load_work"] += step_work(prev[key + "_f"], prev[key + "_v"], f, v, dt)
                 prev[key + "_f"], prev[key + "_v"] = f, v
             if not self._dash[k].size:
                 continue
             rows = inv[self._dash[k]]
-            v = st.v[rows].copy()
+            v = st.v[rows]
             # the force pass saw the mid-step velocity v½ = v − ½dt a (before the last kick)
             f = dashpot_force(s, rows, v - 0.5 * dt * st.acc[rows])
             key = f"{k}_dash"

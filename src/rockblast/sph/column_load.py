@@ -41,7 +41,6 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from rockblast.materials.eos.jwl import pressure_c2_numpy
 from rockblast.sph import gas_column as gc
 from rockblast.sph.borehole import BoreholeLoad, choked_mass_flux
 
@@ -141,7 +140,10 @@ class GasColumnLoad(BoreholeLoad):
 
     def cell_pressure(self, x_wall) -> np.ndarray:
         """The cells' pressures (0 where unlit), from the gas state."""
-        _, V = self.volumes(x_wall)
+        return self._pressures(self.volumes(x_wall)[1])
+
+    def _pressures(self, V) -> np.ndarray:
+        """The cells' pressures (0 where unlit) at cell volumes ``V``."""
         p = np.zeros(self.V0.size)
         for k in range(self.cavity_volume.size):
             s = slice(self.offset[k], self.offset[k + 1])
@@ -173,10 +175,10 @@ class GasColumnLoad(BoreholeLoad):
         self.m[new], self.P[new], self.E[new] = self.M[new], 0.0, self.M[new] * self.e0[new]
         np.add.at(self.budget[:, 0], self.hole_of_cell[new], self.M[new] * self.e0[new])
         self.lit |= new
-        geo, V_old = self.volumes(self.x_prev)
+        _, V_old = self.volumes(self.x_prev)
         swept = f * self.area * np.einsum("ij,ij->i", x_wall - self.x_prev, self.normal)
         dW = np.bincount(self.face_cell, swept, minlength=self.V0.size)
-        p_old = self.cell_pressure(self.x_prev)
+        p_old = self._pressures(V_old)  # the same volumes: x_prev has not moved
         for k in range(self.cavity_volume.size):  # the plugs, on the top cells' pressure
             c0 = self.offset[k]
             if self.ejected[k] or not self.lit[c0] or dt == 0.0:
@@ -325,4 +327,4 @@ class GasColumnLoad(BoreholeLoad):
         return gas + b[:, 1] + b[:, 3] - b[:, 0]
 
 
-__all__ = ["GasColumnLoad", "pressure_c2_numpy"]
+__all__ = ["GasColumnLoad"]
