@@ -25,7 +25,12 @@ the force is μ f_n along the trial force and the spring alone is reset to carry
 ξ = −f_t/k_t, the dashpot being idle while the contact slides (Cundall & Strack 1979;
 Luding 2008 eq. 11 keeps the dashpot inside the reset, ξ = −(f_t + c_t v_t)/k_t, which
 would leave a spring energy the force does not have). The friction work of
-the step is |f_t|·|ξ_trial − ξ| (the slip times the sliding force).
+the step is what the leapfrog's mean force ½(f_t⁰ + f_t) does on the slip less the change
+of the spring energy, ½k_t(ξ_trial − ξ')(ξ⁰ + ξ') (ξ⁰ the spring before, ξ' after the
+reset): the sliding force times the slip, |f_t|·|ξ_trial − ξ'|, in steady sliding, but it
+also books the spring energy released where f_n drops within a step (a bonded specimen's
+barely touching contacts lost a quarter of their energy unbooked with that product alone;
+tests/test_dem_bond.py).
 
 Rolling resistance: the elastic–plastic spring–dashpot model, Ai, Chen, Rotter & Ooi 2011,
 "Assessment of rolling resistance models in discrete element simulations", Powder
@@ -64,7 +69,7 @@ def normal_force(delta, vn, kn, cn):
 
 def tangential_force(xi, vt, dt, kt, ct, mu, fn):
     """Coulomb friction with a tangential spring of history ``xi`` (m), module docstring.
-    Returns (f_t, new ξ, friction work of the step ≥ 0, the dashpot part of f_t)."""
+    Returns (f_t, new ξ, friction work of the step, the dashpot part of f_t)."""
     trial_xi = xi + vt * dt
     ft = -kt * trial_xi - ct * vt
     limit = mu * np.maximum(fn, 0.0)
@@ -73,7 +78,7 @@ def tangential_force(xi, vt, dt, kt, ct, mu, fn):
     slip = (ratio < 1.0) * 1.0  # 0/1 as a number: the same code for scalars and arrays
     ft = ft * ratio
     new_xi = slip * (-ft / kt) + (1.0 - slip) * trial_xi
-    work = np.abs(ft) * np.abs(trial_xi - new_xi)
+    work = slip * 0.5 * kt * (trial_xi - new_xi) * (xi + new_xi)
     # the dashpot acts only while sticking (in a sliding contact its part is in μ f_n)
     return ft, new_xi, work, -(1.0 - slip) * ct * vt
 

@@ -17,9 +17,9 @@ pairs (i < j), i·n_w + w for walls; keys are kept sorted, so the previous step'
 a contact is found by binary search, and a contact that opened loses it.
 
 ``par`` = (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r); ``en`` accumulates [0] the work dissipated by
-friction and rolling slip and [1] the stored spring energy; ``fd``, ``td`` receive the
-dashpots' share of the forces and torques (the system books their work, Σ F_d·v, with the
-velocities of the time step; rockblast.dem.system).
+friction and rolling slip (rockblast.dem.contact) and [1] the stored spring energy; ``fd``,
+``td`` receive the dashpots' share of the forces and torques (the system books their work,
+Σ F_d·v, with the velocities of the time step; rockblast.dem.system).
 """
 
 from __future__ import annotations

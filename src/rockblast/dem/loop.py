@@ -1,7 +1,8 @@
 """Many DEM steps in one compiled call: the same step as DEMSystem.step (kick–drift, search,
 contact forces, kick, dashpot work booked as the leapfrog does it; rockblast.dem.system),
 without Python's overhead per step. tests/test_dem.py checks it against stepping the
-system one step at a time, the NumPy-level path."""
+system one step at a time, the NumPy-level path. (Numba's cache keys on this file's own
+time stamp: touch it, and kernels.py, when a law they compile in changes.)"""
 
 from __future__ import annotations
 

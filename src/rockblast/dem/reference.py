@@ -6,8 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from rockblast.dem import bond
 from rockblast.dem import contact as law
-from rockblast.dem.kernels import CT, ETAR, KN, KT, MU, MUR, E
+from rockblast.dem.bond_kernels import AREA, COHESION, INERTIA, KN, KS, RBAR, SIGMA_C, TAN_PHI
+from rockblast.dem.kernels import CT, ETAR, KT, MU, MUR, E
+from rockblast.dem.kernels import KN as KN_C
 
 
 def find_pairs(x, r, active):
@@ -35,7 +38,7 @@ def _history(old_keys, old_val, keys):
 def _contacts(n_, t_, delta, vrel, wi, wj, ai, aj, m_eff, i_r, r_eff, xi, mk, par, dt):
     vs = vrel - (ai * wi + aj * wj)[:, None] * t_
     vn, vt = np.sum(vs * n_, axis=1), np.sum(vs * t_, axis=1)
-    kn = par[KN]
+    kn = par[KN_C]
     cn = law.damping_from_restitution(par[E], m_eff, kn)
     fn, dn = law.normal_force(delta, vn, kn, cn)
     ft, xi2, w_t, dtn = law.tangential_force(xi, vt, dt, par[KT], par[CT] * cn, par[MU], fn)
@@ -166,3 +169,42 @@ def wall_forces(x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk,
     np.add.at(fd, i, dn[:, None] * nn + dtn[:, None] * tt)
     np.add.at(td, i, -(r[i] - delta) * dtn + dr)
     return f, tq, fd, td, xi2, mk2, en
+
+
+def bond_forces(x, v, w, r, pair, force, geo, strength, dt):
+    """NumPy twin of rockblast.dem.bond_kernels.bond_forces: (forces, torques, new bond
+    forces (n_b, 3), states, energy (stored, released))."""
+    n = x.shape[0]
+    i, j = pair[:, 0], pair[:, 1]
+    d = x[i] - x[j]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    nn = d / dist[:, None]
+    tt = np.stack([-nn[:, 1], nn[:, 0]], axis=1)
+    delta = r[i] + r[j] - dist
+    ai, aj = r[i] - 0.5 * delta, r[j] - 0.5 * delta
+    rel = v[i] - v[j] - (ai * w[i] + aj * w[j])[:, None] * tt
+    g = geo.T
+    fn, fs, mb = bond.bond_update(
+        force[:, 0], force[:, 1], force[:, 2], np.sum(rel * nn, axis=1),
+        np.sum(rel * tt, axis=1), w[i] - w[j], dt, g[KN], g[KS], g[AREA], g[INERTIA],
+    )  # fmt: skip
+    smax, tmax, sig = bond.bond_stresses(fn, fs, mb, g[RBAR], g[AREA], g[INERTIA])
+    s = strength.T
+    state = bond.bond_state(smax, tmax, sig, s[SIGMA_C], s[COHESION], s[TAN_PHI])
+    energy = bond.bond_energy(fn, fs, mb, g[KN], g[KS], g[AREA], g[INERTIA])
+    ok = state == bond.INTACT
+    force_i = (-fn[:, None] * nn + fs[:, None] * tt)[ok]
+    f, tq = np.zeros((n, 2)), np.zeros(n)
+    np.add.at(f, i[ok], force_i)
+    np.add.at(f, j[ok], -force_i)
+    np.add.at(tq, i[ok], (-ai * fs + mb)[ok])
+    np.add.at(tq, j[ok], (-aj * fs - mb)[ok])
+    en = np.array([np.sum(energy[ok]), np.sum(energy[~ok])])
+    return f, tq, np.column_stack([fn, fs, mb]), state, en
+
+
+def local_damping_forces(f, tq, v, w, mass, moving, rotating, g, alpha):
+    """NumPy twin of bond_kernels.local_damping_forces: the damping forces and torques."""
+    fd = bond.local_damping(f + mass[:, None] * g[None, :], v, alpha) * moving[:, None]
+    td = bond.local_damping(tq, w, alpha) * (moving & rotating)
+    return fd, td

@@ -34,6 +34,10 @@ DT_FRACTION = 1.0 / 25.0
 class DEMSystem:
     """Discs ``state`` with contact ``params``, rigid ``walls`` and ``gravity``."""
 
+    # the contacts see vⁿ⁺¹ predicted (for the dashpots); False: the drift velocity v½,
+    # which makes the spring increments the displacement of the step (no dashpot lag then)
+    predict_velocity = True
+
     def __init__(
         self,
         state: DiscState,
@@ -107,8 +111,9 @@ class DEMSystem:
             # velocities at tⁿ⁺¹ predicted with the old accelerations, vⁿ⁺¹ ≈ v½ + ½dt aⁿ:
             # the dashpots then act with the velocity the force is applied with (a lag of
             # half a step, v½, would add an O(dt) damping error)
-            v = s.v + 0.5 * dt * self.acc * self._moving[:, None]
-            w_ = s.w + 0.5 * dt * self.alpha * self._moving
+            lead = 0.5 * dt if self.predict_velocity else 0.0
+            v = s.v + lead * self.acc * self._moving[:, None]
+            w_ = s.w + lead * self.alpha * self._moving
             keys = kernels.find_pairs(s.x, s.r, self._active, self._cell)
             self.pair_xi, self.pair_mk = kernels.pair_forces(
                 s.x, v, w_, s.r, self._inv_m, self._inv_i, keys, self.pairs,
@@ -130,6 +135,7 @@ class DEMSystem:
             drag[~self._moving] = 0.0
             f += drag
             fd += drag
+            self._more_forces(dt, f, tq, fd, td, v, w_)
         self.dissipated[1] += en[0]
         self.stored = float(en[1])
         self.fd, self.td = fd, td
@@ -138,6 +144,10 @@ class DEMSystem:
         self.alpha[:] = 0.0
         self.acc[free] = f[free] * self._inv_m[free, None] + self.gravity
         self.alpha[free] = tq[free] * self._inv_i[free]
+
+    def _more_forces(self, dt, f, tq, fd, td, v, w) -> None:
+        """Hook for forces beyond contacts and drag (rockblast.dem.bonded adds bonds and
+        local damping): ``v``, ``w`` the velocities predicted at the force time."""
 
     def kick(self, dt: float) -> None:
         s, mv = self.state, self._moving

@@ -1,0 +1,241 @@
+"""Bonded-particle DEM (Potyondy & Cundall 2004, IJRMMS 41:1329–1364): discs with linear
+contacts and parallel bonds, local damping, bond breakage (docs/dem.md, "Bonded
+particles"; laws in rockblast.dem.bond, kernels in rockblast.dem.bond_kernels).
+
+:class:`BondedDEMSystem` is a DEMSystem (the same System protocol and velocity-Verlet
+step) whose force phase adds the bonds of a persistent list and local damping. Energy
+books: those of DEMSystem plus the bonds' strain energy (``bond``) and the strain energy
+the broken bonds held when they broke (``bond_break``); local damping's work is booked with
+the dashpots (``damping``), as the leapfrog applies it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rockblast.dem import bond, bond_kernels, kernels
+from rockblast.dem.state import ContactParams, DiscState
+from rockblast.dem.system import DEMSystem
+from rockblast.errors import InputError
+
+DT_SAFETY = 0.5  # ASSUMED: fraction of PFC's √(m/Σk) (docs/dem.md)
+
+
+@dataclass(frozen=True)
+class BondParams:
+    """Micro-parameters of a bonded rock in SI (angles in degrees; names as
+    rockblast.materials.bonded.BondedParticleParams, which :meth:`from_micro` takes), plus
+    the bond radius multiplier λ̄, the local damping α and the thickness t (m)."""
+
+    effective_modulus: float
+    stiffness_ratio: float
+    friction: float
+    bond_modulus: float
+    bond_stiffness_ratio: float
+    tensile_strength: float
+    cohesion: float
+    friction_angle: float
+    radius_multiplier: float = 1.0
+    local_damping: float = 0.7
+    thickness: float = 1.0
+
+    FIELDS = (
+        "effective_modulus", "stiffness_ratio", "friction", "bond_modulus",
+        "bond_stiffness_ratio", "tensile_strength", "cohesion", "friction_angle",
+    )  # fmt: skip
+
+    def __post_init__(self):
+        pos = ("effective_modulus", "stiffness_ratio", "bond_modulus", "bond_stiffness_ratio")
+        pos += ("tensile_strength", "cohesion", "radius_multiplier", "thickness")
+        for name in pos:
+            _check(name, getattr(self, name), lambda v: v > 0, "must be positive")
+        _check("friction", self.friction, lambda v: v >= 0, "must be ≥ 0")
+        _check("friction_angle", self.friction_angle, lambda v: 0 <= v < 90, "must be in [0, 90)")
+        _check("local_damping", self.local_damping, lambda v: 0 <= v < 1, "must be in [0, 1)")
+
+    @classmethod
+    def from_micro(cls, micro, **kw) -> BondParams:
+        """From a BondedParticleParams (or anything with its fields)."""
+        return cls(**{k: float(getattr(micro, k)) for k in cls.FIELDS}, **kw)
+
+    def contact(self) -> ContactParams:
+        """The linear contact: k_n = E* t, k_s = k_n/k* (bond.contact_stiffness), Coulomb
+        friction μ, no dashpot (e = 1: the energy is taken by local damping)."""
+        kn, ks = bond.contact_stiffness(
+            self.effective_modulus, self.stiffness_ratio, self.thickness
+        )
+        return ContactParams(kn=kn, restitution=1.0, friction=self.friction, kt_ratio=ks / kn)
+
+
+def _check(name, value, ok, why):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and ok(value)):
+        raise InputError(name, value, why)
+
+
+@dataclass
+class Bonds:
+    """The intact bonds: ``pair`` (n_b, 2) i < j, ``force`` (n_b, 3) = (F̄n, F̄s, M̄),
+    ``geo`` (n_b, 5) = (k̄n, k̄s, A, I, R̄), ``strength`` (n_b, 3) = (σ̄c, c̄, tan φ̄)."""
+
+    pair: np.ndarray
+    force: np.ndarray
+    geo: np.ndarray
+    strength: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return int(self.pair.shape[0])
+
+    def keep(self, mask) -> None:
+        for k in ("pair", "force", "geo", "strength"):
+            setattr(self, k, np.ascontiguousarray(getattr(self, k)[mask]))
+
+
+def make_bonds(r, pair, params: BondParams) -> Bonds:
+    """Unloaded bonds of ``params`` on the disc pairs ``pair`` (i < j)."""
+    pair = np.ascontiguousarray(np.sort(np.asarray(pair, np.int64).reshape(-1, 2), axis=1))
+    ra, rb = r[pair[:, 0]], r[pair[:, 1]]
+    p = params
+    rbar, area, inertia = bond.bond_geometry(ra, rb, p.radius_multiplier, p.thickness)
+    kn, ks = bond.bond_stiffness(p.bond_modulus, ra, rb, p.bond_stiffness_ratio)
+    geo = np.column_stack([kn, ks, area, inertia, rbar])
+    tan_phi = math.tan(math.radians(p.friction_angle))
+    strength = np.tile([p.tensile_strength, p.cohesion, tan_phi], (pair.shape[0], 1))
+    return Bonds(pair, np.zeros((pair.shape[0], 3)), geo, strength)
+
+
+def bond_pairs(x, r, gap=1e-3) -> np.ndarray:
+    """Pairs (i < j) of discs in contact or with a gap up to ``gap`` × the smaller radius:
+    where P&C install bonds (their installation gap, ASSUMED 10⁻³ r here)."""
+    n = len(r)
+    grown = r * (1.0 + gap)
+    keys = kernels.find_pairs(x, grown, np.ones(n, np.uint8), kernels.cell_size(grown))
+    i, j = keys // n, keys % n
+    d = np.hypot(*(x[i] - x[j]).T)
+    ok = d - (r[i] + r[j]) <= gap * np.minimum(r[i], r[j])
+    return np.column_stack([i[ok], j[ok]])
+
+
+class BondedDEMSystem(DEMSystem):
+    """Discs ``state`` with the contacts and local damping of ``params`` (a BondParams)
+    and ``bonds`` (a Bonds; default: bonds on every pair :func:`bond_pairs` finds)."""
+
+    # no dashpots: the contacts' tangential springs take the drift velocity v½, the step's
+    # real displacement (with vⁿ⁺¹ predicted, a sticking spring loses energy every step)
+    predict_velocity = False
+
+    def __init__(self, state: DiscState, params: BondParams, bonds=None, walls=None, **kw):
+        self.bond_params = params
+        self.bonds = (
+            make_bonds(state.r, bond_pairs(state.x, state.r), params) if bonds is None else bonds
+        )
+        self.alpha_local = float(params.local_damping)
+        self.bond_stored = 0.0
+        self.released = 0.0
+        self.breaks = {k: [] for k in ("i", "j", "time", "kind", "fn", "fs", "mb")}
+        self._springs = None
+        super().__init__(state, params.contact(), walls, **kw)
+
+    def stable_dt(self) -> float:
+        """PFC's rule dt = min(√(m/k_tran), √(I/k_rot)) × DT_SAFETY (Itasca, PFC 5.0
+        documentation, 'Timestep determination'): k_tran the sum over a disc's bonds of
+        k̄nA + k̄sA plus, for the contacts that may form, max(bonds, 4) × (k_n + k_s);
+        k_rot the bonds' k̄nI + (k̄sA + k_s)a² (a = r)."""
+        s, b, p = self.state, self.bonds, self.params
+        kc = p.kn * (1.0 + p.kt_ratio)
+        cnt = np.zeros(s.n)
+        ktr = np.zeros(s.n)
+        krot = np.zeros(s.n)
+        g = b.geo
+        for side in (0, 1):
+            ii = b.pair[:, side]
+            np.add.at(cnt, ii, 1.0)
+            np.add.at(ktr, ii, (g[:, 0] + g[:, 1]) * g[:, 2])
+            np.add.at(
+                krot, ii, g[:, 0] * g[:, 3] + (g[:, 1] * g[:, 2] + p.kn * p.kt_ratio) * s.r[ii] ** 2
+            )
+        ktr += np.maximum(cnt, 4.0) * kc
+        krot += 4.0 * p.kn * p.kt_ratio * s.r**2
+        free = ~s.fixed
+        if not free.any():
+            return np.inf
+        t_tr = np.sqrt(s.mass[free] / ktr[free]).min()
+        t_rot = np.sqrt(s.inertia[free] / krot[free]).min()
+        return DT_SAFETY * float(min(t_tr, t_rot))
+
+    def kick_drift(self, dt: float) -> None:
+        self._springs = (self.pairs, self.pair_xi, self.wall_keys, self.wall_xi)
+        super().kick_drift(dt)
+
+    def _opened(self) -> float:
+        """Tangential spring energy ½k_t ξ² of the contacts that opened this step: the
+        contact law drops their history, so it is booked with the friction (ASSUMED: a
+        spring of at most (μ f_n)²/2k_t, f_n → 0 as the contact opens; docs/dem.md)."""
+        keys, xi, wkeys, wxi = self._springs
+        gone = np.sum(xi[~np.isin(keys, self.pairs)] ** 2)
+        gone += np.sum(wxi[~np.isin(wkeys, self.wall_keys)] ** 2)
+        return 0.5 * self.params.kn * self.params.kt_ratio * float(gone)
+
+    def _more_forces(self, dt, f, tq, fd, td, v, w) -> None:
+        s, b = self.state, self.bonds
+        if self._springs is not None:
+            self.dissipated[1] += self._opened()
+        en = np.zeros(2)
+        if b.n:
+            status = bond_kernels.bond_forces(
+                s.x, s.v, s.w, s.r, b.pair, b.force, b.geo, b.strength, dt, f, tq, en
+            )
+            broken = status != bond.INTACT
+            if broken.any():
+                self._record(broken, status)
+        self.bond_stored = float(en[0])
+        self.released += float(en[1])
+        if self.alpha_local > 0:
+            rot = self._inv_i > 0
+            bond_kernels.local_damping_forces(
+                f, tq, v, w, s.mass, self._moving, rot, self.gravity, self.alpha_local, fd, td
+            )
+
+    def _record(self, broken, status) -> None:
+        b, rec = self.bonds, self.breaks
+        t_break = self.time + self._dt
+        for c in np.flatnonzero(broken):
+            for k, val in zip(("i", "j"), b.pair[c], strict=True):
+                rec[k].append(int(val))
+            rec["time"].append(t_break)
+            rec["kind"].append("tension" if status[c] == bond.TENSION else "shear")
+            for k, val in zip(("fn", "fs", "mb"), b.force[c], strict=True):
+                rec[k].append(float(val))
+        b.keep(~broken)
+
+    def advance(self, nsteps: int, dt: float) -> None:
+        """``nsteps`` steps (the bonds have no compiled many-step loop yet)."""
+        for _ in range(int(nsteps)):
+            self.step(dt)
+
+    def energies(self) -> dict[str, float]:
+        out = super().energies()
+        out.pop("total")
+        out["bond"] = self.bond_stored
+        out["bond_break"] = self.released
+        out["total"] = sum(out.values())
+        return out
+
+    _BOND = ("pair", "force", "geo", "strength")
+
+    def get_state(self) -> dict:
+        out = super().get_state()
+        out.update({f"bond_{k}": getattr(self.bonds, k).copy() for k in self._BOND})
+        out.update(bond_stored=self.bond_stored, released=self.released)
+        out["breaks"] = {k: list(v) for k, v in self.breaks.items()}
+        return out
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        for k in self._BOND:
+            setattr(self.bonds, k, np.array(state[f"bond_{k}"]))
+        self.bond_stored, self.released = float(state["bond_stored"]), float(state["released"])
+        self.breaks = {k: list(v) for k, v in state["breaks"].items()}
