@@ -204,3 +204,30 @@ def test_bonded_system_resumes_bit_identically():
     assert len(a.breaks["i"]) > 0  # weak bonds break under gravity's shock
     assert np.array_equal(a.state.x, b.state.x) and a.energies() == b.energies()
     assert a.breaks == b.breaks
+
+
+def test_compiled_bonded_loop_matches_stepping_the_system():
+    from rockblast.ballistics import GroundProfile
+    from rockblast.dem import ground
+
+    def make():
+        st = _block(6, 5)
+        st.v[:, 1] -= 0.5  # falling onto the ground: some of the weakened bonds break
+        st.x[:, 1] += 1.001 * R
+        p = BondParams(**{**SAND, "tensile_strength": 5e5, "cohesion": 1e6})
+        return BondedDEMSystem(st, p, walls=ground(GroundProfile.flat(0.0)))
+
+    a, b = make(), make()
+    dt = a.stable_dt()
+    touched = 0
+    for _ in range(800):
+        a.step(dt)
+        touched += a.wall_keys.size
+    b.advance(800, dt)
+    assert 0 < len(a.breaks["i"]) < 30 and touched > 0
+    assert b.breaks["kind"] == a.breaks["kind"] and b.breaks["i"] == a.breaks["i"]
+    np.testing.assert_allclose(b.breaks["time"], a.breaks["time"], rtol=1e-12)
+    for k in ("x", "v", "w", "theta"):
+        np.testing.assert_allclose(getattr(b.state, k), getattr(a.state, k), rtol=1e-9, atol=1e-12)
+    for k, val in a.energies().items():
+        assert b.energies()[k] == pytest.approx(val, rel=1e-8, abs=1e-9 * a.energies()["total"])

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rockblast.dem import bond, bond_kernels, kernels
+from rockblast.dem import bond, bond_kernels, bond_loop, kernels
 from rockblast.dem.state import ContactParams, DiscState
 from rockblast.dem.system import DEMSystem
 from rockblast.errors import InputError
@@ -175,9 +175,9 @@ class BondedDEMSystem(DEMSystem):
         contact law drops their history, so it is booked with the friction (ASSUMED: a
         spring of at most (μ f_n)²/2k_t, f_n → 0 as the contact opens; docs/dem.md)."""
         keys, xi, wkeys, wxi = self._springs
-        gone = np.sum(xi[~np.isin(keys, self.pairs)] ** 2)
-        gone += np.sum(wxi[~np.isin(wkeys, self.wall_keys)] ** 2)
-        return 0.5 * self.params.kn * self.params.kt_ratio * float(gone)
+        kt = self.params.kn * self.params.kt_ratio
+        out = bond_loop.opened_energy(keys, xi, self.pairs, kt)
+        return out + bond_loop.opened_energy(wkeys, wxi, self.wall_keys, kt)
 
     def _more_forces(self, dt, f, tq, fd, td, v, w) -> None:
         s, b = self.state, self.bonds
@@ -190,7 +190,7 @@ class BondedDEMSystem(DEMSystem):
             )
             broken = status != bond.INTACT
             if broken.any():
-                self._record(broken, status)
+                self._record(broken, status, self.time + self._dt)
         self.bond_stored = float(en[0])
         self.released += float(en[1])
         if self.alpha_local > 0:
@@ -199,9 +199,8 @@ class BondedDEMSystem(DEMSystem):
                 f, tq, v, w, s.mass, self._moving, rot, self.gravity, self.alpha_local, fd, td
             )
 
-    def _record(self, broken, status) -> None:
+    def _record(self, broken, status, t_break) -> None:
         b, rec = self.bonds, self.breaks
-        t_break = self.time + self._dt
         for c in np.flatnonzero(broken):
             for k, val in zip(("i", "j"), b.pair[c], strict=True):
                 rec[k].append(int(val))
@@ -212,9 +211,33 @@ class BondedDEMSystem(DEMSystem):
         b.keep(~broken)
 
     def advance(self, nsteps: int, dt: float) -> None:
-        """``nsteps`` steps (the bonds have no compiled many-step loop yet)."""
-        for _ in range(int(nsteps)):
-            self.step(dt)
+        """``nsteps`` steps in compiled calls (rockblast.dem.bond_loop; the same as
+        ``step``), one more call after each step in which bonds broke."""
+        s, w, b = self.state, self.walls, self.bonds
+        en = np.array([*self.dissipated, self.stored, self.bond_stored, self.released])
+        walls = (w.a, w.b, w.corner, w.before, w.after)
+        st = (s.x, s.v, s.w, s.theta, self.acc, self.alpha, self.fd, self.td)
+        left = int(nsteps)
+        while left > 0:
+            hist = (self.pairs, self.pair_xi, self.pair_mk)
+            hist += (self.wall_keys, self.wall_xi, self.wall_mk)
+            self.time, hist, done, status = bond_loop.advance_bonded(
+                left, float(dt), self.time, st, self._inv_m, self._inv_i, s.mass, s.t_start,
+                s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, walls, hist,
+                (b.pair, b.force, b.geo, b.strength), self.alpha_local, en,
+            )  # fmt: skip
+            self.pairs, self.pair_xi, self.pair_mk = hist[:3]
+            self.wall_keys, self.wall_xi, self.wall_mk = hist[3:]
+            left -= done
+            self.step_count += done
+            broken = status != bond.INTACT
+            if broken.any():
+                self._record(broken, status, self.time)
+        self.dissipated[:] = en[:2]
+        self.stored, self.bond_stored, self.released = (float(e) for e in en[2:])
+        self._dt = float(dt)
+        self._springs = None
+        self._flags(self.time)
 
     def energies(self) -> dict[str, float]:
         out = super().energies()
