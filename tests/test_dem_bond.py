@@ -231,3 +231,26 @@ def test_compiled_bonded_loop_matches_stepping_the_system():
         np.testing.assert_allclose(getattr(b.state, k), getattr(a.state, k), rtol=1e-9, atol=1e-12)
     for k, val in a.energies().items():
         assert b.energies()[k] == pytest.approx(val, rel=1e-8, abs=1e-9 * a.energies()["total"])
+
+
+@pytest.mark.parametrize("e", [1.0, 0.5])
+def test_two_disc_normal_impact_duration_and_restitution(e):
+    # the bonded rock's contact (k_n = E* t, no dashpot: e = 1), and with a dashpot e = 0.5
+    from rockblast.dem import ContactParams, DEMSystem
+    from rockblast.dem.contact import contact_time, damping_from_restitution
+
+    kn = BondParams(**SAND).contact().kn
+    st = discs([[0.0, 0.0], [2 * R + 1e-6, 0.0]], R, RHO, v=[[0.5, 0.0], [-0.5, 0.0]])
+    system = DEMSystem(st, ContactParams(kn=kn, restitution=e, friction=0.5), gravity=(0, 0))
+    m_eff = 0.5 * st.mass[0]
+    t_c = contact_time(m_eff, kn, damping_from_restitution(e, m_eff, kn))
+    dt = t_c / 200
+    start = end = None
+    while end is None:
+        system.step(dt)
+        if system.pairs.size and start is None:
+            start = system.time
+        if start is not None and not system.pairs.size:
+            end = system.time
+    assert end - start == pytest.approx(t_c, abs=1.01 * dt)  # to the step
+    assert (st.v[1, 0] - st.v[0, 0]) / 1.0 == pytest.approx(e, rel=0.01)
