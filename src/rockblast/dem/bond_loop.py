@@ -29,11 +29,12 @@ def opened_energy(old_keys, old_xi, keys, kt):
 @njit(cache=True)
 def advance_bonded(
     nsteps, dt, time, st, inv_m, inv_i, mass, t_start, fixed, r, drag, cell, g, par, walls,
-    hist, bonds, alpha_local, en,
+    hist, bonds, alpha_local, damped, en,
 ):  # fmt: skip
     """``st`` = (x, v, w, theta, acc, alpha, fd, td), updated in place; ``walls`` = (a, b,
     corner, before, after); ``hist`` = (pairs, ξ, M_k, wall keys, ξ, M_k); ``bonds`` =
-    (pair, force, geo, strength), the forces updated in place; ``en`` = (dashpot and
+    (pair, force, geo, strength), the forces updated in place; ``damped`` the discs local
+    damping acts on (when moving); ``en`` = (dashpot and
     damping work, slip work, contact stored, bond stored, released), updated.
     Returns (time, hist, steps done, bond states of the last step)."""
     x, v, w, theta, acc, alpha, fd, td = st
@@ -91,7 +92,7 @@ def advance_bonded(
         eb = np.zeros(2)
         status = bond_forces(x, v, w, r, pair, force, geo, strength, dt, f, tq, eb)
         if alpha_local > 0.0:
-            local_damping_forces(f, tq, v, w, mass, moving, rot, g, alpha_local, fd, td)
+            local_damping_forces(f, tq, v, w, mass, moving & damped, rot, g, alpha_local, fd, td)
         en[1] += e2[0] + lost
         en[2] = e2[1]
         en[3] = eb[0]

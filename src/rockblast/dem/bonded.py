@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rockblast.dem import bond, bond_kernels, bond_loop, kernels
-from rockblast.dem.state import ContactParams, DiscState
+from rockblast.dem.state import ContactParams
 from rockblast.dem.system import DEMSystem
 from rockblast.errors import InputError
 
@@ -119,16 +119,43 @@ def bond_pairs(x, r, gap=1e-3) -> np.ndarray:
     return np.column_stack([i[ok], j[ok]])
 
 
+def check_packing(x, r, worst=0.5) -> None:
+    """InputError ``discs`` for a degenerate packing: non-finite centres, or two discs
+    overlapping by more than ``worst`` × the smaller radius (coincident centres included):
+    released, such an overlap is a spring loaded far past any rock's strength."""
+    x = np.asarray(x, float)
+    if not np.all(np.isfinite(x)):
+        raise InputError("discs", "non-finite centre", "every disc centre must be finite")
+    n = len(r)
+    if n < 2:
+        return
+    keys = kernels.find_pairs(x, r, np.ones(n, np.uint8), kernels.cell_size(r))
+    i, j = keys // n, keys % n
+    over = (r[i] + r[j] - np.hypot(*(x[i] - x[j]).T)) / np.minimum(r[i], r[j])
+    if over.size and over.max() > worst:
+        k = int(np.argmax(over))
+        why = f"discs {i[k]} and {j[k]} overlap by {over[k]:.2f} of the smaller radius"
+        raise InputError("discs", f"overlap {over[k]:.3g}", f"{why} (at most {worst})")
+
+
 class BondedDEMSystem(DEMSystem):
     """Discs ``state`` with the contacts and local damping of ``params`` (a BondParams)
-    and ``bonds`` (a Bonds; default: bonds on every pair :func:`bond_pairs` finds)."""
+    and ``bonds`` (a Bonds; default: bonds on every pair :func:`bond_pairs` finds);
+    ``undamped`` masks discs exempt from local damping; ``check``: refuse a degenerate
+    packing (:func:`check_packing`; off while a packing is being made)."""
 
     # no dashpots: the contacts' tangential springs take the drift velocity v½, the step's
     # real displacement (with vⁿ⁺¹ predicted, a sticking spring loses energy every step)
     predict_velocity = False
 
-    def __init__(self, state: DiscState, params: BondParams, bonds=None, walls=None, **kw):
+    def __init__(
+        self, state, params: BondParams, bonds=None, walls=None, undamped=None, check=True, **kw
+    ):
+        if check:
+            check_packing(state.x, state.r)
         self.bond_params = params
+        # discs exempt from local damping (driven platens, whose reaction is measured)
+        self.damped = np.ones(state.n, bool) if undamped is None else ~np.asarray(undamped, bool)
         self.bonds = (
             make_bonds(state.r, bond_pairs(state.x, state.r), params) if bonds is None else bonds
         )
@@ -196,7 +223,17 @@ class BondedDEMSystem(DEMSystem):
         if self.alpha_local > 0:
             rot = self._inv_i > 0
             bond_kernels.local_damping_forces(
-                f, tq, v, w, s.mass, self._moving, rot, self.gravity, self.alpha_local, fd, td
+                f,
+                tq,
+                v,
+                w,
+                s.mass,
+                self._moving & self.damped,
+                rot,
+                self.gravity,
+                self.alpha_local,
+                fd,
+                td,
             )
 
     def _record(self, broken, status, t_break) -> None:
@@ -224,7 +261,7 @@ class BondedDEMSystem(DEMSystem):
             self.time, hist, done, status = bond_loop.advance_bonded(
                 left, float(dt), self.time, st, self._inv_m, self._inv_i, s.mass, s.t_start,
                 s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, walls, hist,
-                (b.pair, b.force, b.geo, b.strength), self.alpha_local, en,
+                (b.pair, b.force, b.geo, b.strength), self.alpha_local, self.damped, en,
             )  # fmt: skip
             self.pairs, self.pair_xi, self.pair_mk = hist[:3]
             self.wall_keys, self.wall_xi, self.wall_mk = hist[3:]
