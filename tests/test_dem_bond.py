@@ -254,3 +254,16 @@ def test_two_disc_normal_impact_duration_and_restitution(e):
             end = system.time
     assert end - start == pytest.approx(t_c, abs=1.01 * dt)  # to the step
     assert (st.v[1, 0] - st.v[0, 0]) / 1.0 == pytest.approx(e, rel=0.01)
+
+
+@pytest.mark.parametrize("name", ["sandstone_bonded", "limestone_bonded"])
+def test_library_bonded_rocks_feed_the_dem_and_are_refused_as_sph_continua(name):
+    from rockblast.materials.library import get_material
+    from rockblast.materials.table import MaterialTable
+
+    mat = get_material(name)
+    p = BondParams.from_micro(mat.bonded)
+    assert p.bond_modulus == mat.bonded.bond_modulus and p.local_damping == 0.7
+    with pytest.raises(InputError, match="material") as err:
+        MaterialTable([get_material("air"), mat])  # what an SPH or FEM region builds
+    assert err.value.value == name

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from rockblast.errors import InputError
 from rockblast.materials.layout import (
     EOS_JWL,
     EOS_NONE,
@@ -87,6 +88,15 @@ class MaterialTable:
             self._add(i, m)
 
     def _add(self, i: int, m) -> None:
+        if getattr(m, "kind", None) == "bonded":
+            # a bonded-particle rock has DEM micro-parameters, no EOS or strength: as a
+            # continuum it would be a fluid with no pressure (issue 13)
+            raise InputError(
+                "material",
+                m.name,
+                "a bonded-particle (DEM) rock cannot fill an SPH or FEM region: it has no "
+                "equation of state or strength; use a continuum rock there",
+            )
         spec = (
             m
             if isinstance(m, SolverMaterial)
