@@ -31,10 +31,7 @@ def test_radii_are_drawn_for_the_target_porosity():
     assert r.min() >= r0 * (1 - bound) and r.max() <= r1 * (1 + bound)
 
 
-def test_packed_specimen_is_reproducible_bonded_and_nearly_stress_free(specimen):
-    again = pack(*BOX, 0.16, 2600.0, BondParams(**SAND), seed=3, sigma0=1e6)
-    assert np.array_equal(again.state.x, specimen.state.x)
-    assert np.array_equal(again.bonds.pair, specimen.bonds.pair)
+def test_packed_specimen_is_bonded_and_nearly_stress_free(specimen):
     sp = specimen
     kn = BondParams(**SAND).contact().kn
     area = sp.width * sp.height
@@ -47,6 +44,15 @@ def test_packed_specimen_is_reproducible_bonded_and_nearly_stress_free(specimen)
         sp.state.x + sp.state.r[:, None] < np.array(BOX[:2]) + 1e-3 * BOX[2]
     ).all()
     assert inside
+
+
+def test_packing_is_reproducible_from_the_seed():
+    small = (0.016, 0.016, 1.0e-3, 1.66e-3, 0.16, 2600.0, BondParams(**SAND))
+    a, b = pack(*small, seed=5), pack(*small, seed=5)
+    assert np.array_equal(a.state.x, b.state.x) and np.array_equal(a.state.r, b.state.r)
+    assert np.array_equal(a.bonds.pair, b.bonds.pair) and a.bonds.n > a.state.n
+    c = pack(*small, seed=6)
+    assert c.state.n != a.state.n or not np.array_equal(c.state.x, a.state.x)
 
 
 def test_other_seed_other_specimen():
