@@ -15,7 +15,7 @@ rolling slip since the start (air drag, when a disc has a drag factor, is booked
 dashpots); their sum is constant up to the time-integration error.
 The dashpots' work is booked as the leapfrog does it: over a step the kinetic energy
 changes by exactly dt Σ ½(Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹), so the dashpot share F_d of the forces
-(and torques) is booked with that same product; the slip work is μ f_n times the slip.
+(and torques) is booked with that same product; the slip work is rockblast.dem.contact's.
 """
 
 from __future__ import annotations
