@@ -24,6 +24,7 @@ from rockblast.run.checkpoint import read_checkpoint
 from rockblast.run.loop import choose_dt, output_time
 from rockblast.run.monitors import Sample, kernel_average
 from rockblast.run.progress import Progress
+from rockblast.run.step import march
 
 G = np.array([0.0, -9.81])
 
@@ -475,3 +476,23 @@ def test_a_solver_that_ignores_dt_is_caught(tmp_path):
 
     with pytest.raises(RuntimeError, match="exactly dt"):
         run(Sloppy(), 0.3, 0.1, tmp_path, progress=False)
+
+
+def test_march_lands_on_stops_and_matches_the_exact_oscillator():
+    """The in-memory march (verification set-ups) lands exactly on each stop and on the
+    end, and its steps integrate the oscillator as accurately as RK4 should."""
+    toy = OscillatorToy()
+    u0, w0 = toy.u.copy(), toy.w.copy()
+    seen, steps = [], []
+    n = march(toy, 1.0, lambda s, k: steps.append(k), [0.25, 0.6], lambda s, t: seen.append(t))
+    assert seen == [0.25, 0.6] and toy.time == 1.0 and steps == list(range(1, n + 1))
+    # RK4 at ~80 steps per period of the fastest oscillator: global error ~1e-6
+    np.testing.assert_allclose(toy.u, toy.exact(1.0, u0, w0), atol=1e-5)
+
+
+def test_march_stops_on_instability_naming_the_particle():
+    """A verification run has the blast's instability guard: the first bad step stops it."""
+    toy = GravityToy(nan_at=5, nan_particle=2)
+    with pytest.raises(InstabilityError) as err:
+        march(toy, 1.0)
+    assert err.value.particles == [2] and err.value.step == 5

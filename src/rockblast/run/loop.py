@@ -29,6 +29,7 @@ from rockblast.run.diagnostics import write_instability
 from rockblast.run.monitors import Monitor, Sample
 from rockblast.run.outputs import RunOutputs, material_names
 from rockblast.run.progress import Progress
+from rockblast.run.step import choose_dt, guarded_step  # noqa: F401  (choose_dt re-exported)
 from rockblast.units import parse_quantity
 
 
@@ -76,18 +77,6 @@ def output_time(t0: float, interval: float, end_time: float, k: int) -> float:
     time within 1e-9 intervals of the end counts as the end)."""
     t = t0 + k * interval
     return end_time if t >= end_time - 1e-9 * interval else t
-
-
-def choose_dt(remaining: float, dt_stable: float) -> tuple[float, bool]:
-    """Step to take and whether it lands on the target. Two steps of ``remaining/2`` replace
-    a full step followed by a sliver, which would waste a step and carry round-off. A target
-    within 1e-6·dt beyond one stable step is reached in that step (the excess is round-off
-    when the interval is a multiple of dt, and far inside any CFL safety factor)."""
-    if remaining <= dt_stable * (1.0 + 1e-6):
-        return remaining, True
-    if remaining < 2.0 * dt_stable:
-        return 0.5 * remaining, False
-    return dt_stable, False
 
 
 class _Sigint:
@@ -272,34 +261,18 @@ class _Runner:
         self.kc = _next_index(self.t0, ci, self.solver.time)
         return True
 
+    def _before(self, dt: float, dt_stable: float) -> None:
+        self.last_dt, self.dt_stable = dt, dt_stable  # for the instability diagnostic
+        if self.energy is not None:
+            self.energy.before_step(self.solver, dt)
+
     def step(self) -> None:
         """One step of dt = min(stable dt, time to the next output), then the instability
         check, the snapshot if an output time was reached, and the monitors due."""
         s = self.solver
-        t = s.time
         target = output_time(self.t0, self.interval, self.end_time, self.k)
-        self.dt_stable = float(s.stable_dt())
-        if not (np.isfinite(self.dt_stable) and self.dt_stable > 0.0):
-            s.check()
-            raise InstabilityError(
-                t, s.step_count, [], [], f"stable_dt() returned {self.dt_stable!r}"
-            )
-        dt, hit = choose_dt(target - t, self.dt_stable)
-        self.last_dt = dt
-        if self.energy is not None:
-            self.energy.before_step(s, dt)
-        s.step(dt)
-        if abs(s.time - (t + dt)) > 1e-9 * dt + 8 * np.spacing(t + dt):
-            raise RuntimeError(
-                f"solver.step({dt!r}) moved time from {t!r} to {s.time!r} s; "
-                "it must advance by exactly dt"
-            )
-        if hit and s.time != target:
-            try:  # land exactly on the output time, not an ulp beside it
-                s.time = target
-            except AttributeError:
-                pass
-        s.check()
+        self.last_dt = self.dt_stable = float("nan")
+        dt, _, hit = guarded_step(s, target, self._before)
         if self.energy is not None:
             self.energy.after_step(s, dt)
         sample = None

@@ -45,6 +45,7 @@ from rockblast.materials.eos.jwl import explosion_isentrope_C, isentrope_pressur
 from rockblast.materials.layout import EOS_JWL
 from rockblast.materials.library import get_material
 from rockblast.materials.strength.rht import NSV_RHT
+from rockblast.run.step import march
 from rockblast.sph.solver import SPHConfig
 from rockblast.verification.setups import (
     Case,
@@ -289,35 +290,33 @@ def run_confined(
 ) -> ConfinedRun:
     """Step the case to ``t_end`` (default meta["t_end"]), recording σ_rr of every probe
     particle (meta["probes"]: {key: stable ids}; any probe-ring case, also
-    verification.pulse_cavity), at the first step past each time in ``snapshots`` the solver
+    verification.pulse_cavity), at each time in ``snapshots`` (steps land on them) the solver
     fields, and at every step the :class:`FailureTracker` (its record goes into each
-    snapshot's fields as "p_damage" and "damage_tension")."""
+    snapshot's fields as "p_damage" and "damage_tension"). The steps are the run loop's
+    (:func:`rockblast.run.step.march`): its dt control and its instability check after every
+    step."""
     s = case.solver()
-    pending, snaps = sorted(snapshots), []
     t_end = case.meta["t_end"] if t_end is None else t_end
     probes = case.meta["probes"]
-    times, hist = [], {q: [] for q in probes}
+    times, hist, snaps = [], {q: [] for q in probes}, []
     inv = np.empty(s.state.n, dtype=np.int64)
     track = FailureTracker(s.state.n)
-    k = 0
-    while s.time < t_end:
-        s.step(min(s.stable_dt(), t_end - s.time + 1e-15))
-        k += 1
+
+    def after_step(s, k):
         track.update(s.state)
-        while pending and s.time >= pending[0]:
-            pending.pop(0)
-            snaps.append((s.time, {**s.fields(), **track.record()}))
         if k % record_every:
-            continue
+            return
         st = s.state
         inv[st.id] = np.arange(st.n)
         times.append(s.time)
         for q, ids in probes.items():
             rows = inv[ids]
             hist[q].append(radial_stress_rows(st.x[rows], st.S[rows], st.p[rows]))
-        if k % 200 == 0:
-            s.check()
-    s.check()
+
+    def at_stop(s, t):
+        snaps.append((s.time, {**s.fields(), **track.record()}))
+
+    march(s, t_end, after_step, snapshots, at_stop)
     return ConfinedRun(
         s, np.asarray(times), {q: np.asarray(v) for q, v in hist.items()}, snaps, track.record()
     )

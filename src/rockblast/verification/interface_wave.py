@@ -24,6 +24,7 @@ import numpy as np
 
 from rockblast.fem.mesh import box_quad
 from rockblast.fem.system import FEMConfig, FEMSystem
+from rockblast.run.step import march
 from rockblast.simulation import Simulation
 from rockblast.simulation.ghosts import GhostTie
 from rockblast.sph.solver import SPHConfig, SPHSolver
@@ -142,14 +143,16 @@ def run_interface_wave(case: InterfaceWave) -> dict:
     momentum change (absolute, kg·m/s per m)."""
     sim = case.sim
     p0 = case.momentum()
-    ts, vr, vt, dp = [], [], [], 0.0
-    while sim.time < case.t_end:
-        sim.step(min(sim.stable_dt(), case.t_end - sim.time))
+    ts, vr, vt, dp = [], [], [], [0.0]
+
+    def after_step(sim, k):
         ts.append(sim.time)
         vr.append(case.probe_velocity(case.x_r))
         vt.append(case.probe_velocity(case.x_t))
-        dp = max(dp, float(np.abs(case.momentum() - p0).max()))
-    sim.check()
+        dp[0] = max(dp[0], float(np.abs(case.momentum() - p0).max()))
+
+    march(sim, case.t_end, after_step)
+    dp = dp[0]
     ts, vr, vt = np.array(ts), np.array(vr), np.array(vt)
     c, hw = case.c_p, case.meta["half_width"]
     L_s = case.meta["L_s"]
