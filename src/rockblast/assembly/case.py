@@ -1,4 +1,4 @@
-"""A ready-to-run SPH case from a blast design: :func:`build_case` → :class:`Case`.
+"""A ready-to-run SPH case from a blast design: :func:`build_case` → :class:`BlastCase`.
 
 The particles come from :mod:`rockblast.assembly.assemble` (lattices), materials from the
 library in material-id order, explosive lighting times from every primer along its
@@ -29,32 +29,32 @@ from rockblast.assembly.charges import (
     explosive_variant,
     initial_energy,
 )
-from rockblast.assembly.far_field import FarFieldMesh, renumber_ids, split_far_field
+from rockblast.assembly.far_field import renumber_ids, split_far_field
+from rockblast.assembly.loads import borehole_load
 from rockblast.assembly.monitors import MonitorSet, resolve_monitors
 from rockblast.assembly.particles import EXPLOSIVE, ROLE_NAMES
 from rockblast.assembly.report import describe_case
 from rockblast.assembly.wall import BoreholeWall, build_wall
 from rockblast.errors import InputError
 from rockblast.materials.library import get_material
-from rockblast.sph.solver import SPHConfig, SPHSolver
+from rockblast.simulation.case import Case
+from rockblast.sph.solver import SPHConfig
 from rockblast.sph.state import ParticleState
 
 G = 9.81  # m/s², standard gravity
 
 
-@dataclass
-class Case:
-    """A built case. ``state`` (ids = rows at build), ``materials`` (Material objects in
-    material-id order), ``config`` (suggested SPHConfig), ``monitors`` (name →
-    MonitorSet), ``edges`` (edge name → EdgeLayer), ``grounds`` (GroundSpec list),
+@dataclass(kw_only=True)
+class BlastCase(Case):
+    """A case built from a blast design: a :class:`rockblast.simulation.case.Case` (state
+    with ids = rows at build, materials in material-id order, the suggested config, the
+    borehole loads, the FEM far field) plus the design's bookkeeping: ``monitors`` (name
+    → MonitorSet), ``edges`` (edge name → EdgeLayer), ``grounds`` (GroundSpec list),
     ``wall`` (BoreholeWall for borehole-pressure loading, else None), and per particle
     ``role`` (0 rock, 1 explosive, 2 stemming, 3 air), ``hole`` (−1: none), ``depth``
     along the hole (NaN outside the hole lattices) and ``band`` (−1: bench lattice)."""
 
     design: object
-    state: ParticleState
-    materials: list
-    config: SPHConfig
     monitors: dict[str, MonitorSet]
     edges: dict[str, EdgeLayer]
     grounds: list[GroundSpec]
@@ -67,38 +67,6 @@ class Case:
     spacings: list[float]
     base_spacing: float
     warnings: list[str] = field(default_factory=list)
-    far_field: FarFieldMesh | None = None  # the FEM far field ([far_field] method "fem")
-
-    @property
-    def material_names(self) -> list[str]:
-        return [m.name for m in self.materials]
-
-    def solver(self) -> SPHSolver:
-        """The SPH system of the case, with the case's loads on it."""
-        sph = SPHSolver(self.state, self.materials, self.config)
-        sph.loads.extend(self.loads())
-        return sph
-
-    def loads(self) -> list:
-        """The case's external loads: the borehole pressure of every hole when the case
-        was built with ``loading="borehole_pressure"`` (a case carries its loads)."""
-        if self.wall is None:
-            return []
-        from rockblast.assembly.loads import borehole_load  # loads.py imports case types
-
-        return [borehole_load(self)]
-
-    def simulation(self):
-        """The systems of the case and their couplings: the SPH near field (with its
-        loads) and, with an FEM far field, the FEM system tied to it by the ghost band."""
-        from rockblast.simulation import Simulation
-        from rockblast.simulation.ghosts import GhostTie
-
-        sph = self.solver()
-        if self.far_field is None:
-            return Simulation([sph])
-        fem = self.far_field.system(gravity=self.config.gravity)
-        return Simulation([sph, fem], [GhostTie(sph, fem)])
 
     def describe(self) -> dict:
         """Particle counts per material and role, bands, masses, memory estimate."""
@@ -188,7 +156,7 @@ def build_case(
     air_layer: float = 0.0,
     layers_per_band: int = 1,
     fixed_layers: int | None = None,
-) -> Case:
+) -> BlastCase:
     """Particles, materials, lighting times, boundary layers and monitors of ``design``.
 
     ``preset``: a resolution preset of the design (None: the design as given).
@@ -262,22 +230,28 @@ def build_case(
         state, far, keep = split_far_field(design, state, ps.role, materials, monitors, wall)
         monitors, edges, wall, per_id = _renumbered(keep, monitors, edges, wall, per_id)
     opts["far_field"] = design.far_field.method
-    return Case(
-        design,
-        state,
-        materials,
-        config,
-        monitors,
-        edges,
-        grounds,
-        wall,
-        *per_id,
-        opts,
-        asm.spacings,
-        asm.base,
-        warnings,
-        far,
+    case = BlastCase(
+        state=state,
+        materials=materials,
+        config=config,
+        far_field=far,
+        design=design,
+        monitors=monitors,
+        edges=edges,
+        grounds=grounds,
+        wall=wall,
+        role=per_id[0],
+        hole=per_id[1],
+        depth=per_id[2],
+        band=per_id[3],
+        options=opts,
+        spacings=asm.spacings,
+        base_spacing=asm.base,
+        warnings=warnings,
     )
+    if wall is not None:  # the case carries its loads: the borehole pressure of every hole
+        case.loads.append(borehole_load(case))
+    return case
 
 
 def _renumbered(keep, monitors, edges, wall, per_id):

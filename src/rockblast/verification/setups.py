@@ -9,7 +9,6 @@ mass ρ dx^dim and h = 1.3 dx unless said otherwise.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,24 +17,13 @@ from rockblast.materials.eos.linear import LinearEOS
 from rockblast.materials.programmed_burn import lighting_times
 from rockblast.materials.strength.elastic import Elastic
 from rockblast.materials.table import SolverMaterial
-from rockblast.sph.solver import SPHConfig, SPHSolver
+
+# every set-up returns the one case type (re-exported here for the set-ups' users)
+from rockblast.simulation.case import Case
+from rockblast.sph.solver import SPHConfig
 from rockblast.sph.state import FIXED, VISCOUS, ParticleState
 
 H_FACTOR = 1.3
-
-
-@dataclass
-class Case:
-    state: ParticleState
-    materials: list
-    config: SPHConfig
-    meta: dict = field(default_factory=dict)
-    loads: list = field(default_factory=list)  # external loads, e.g. sph.borehole.BoreholeLoad
-
-    def solver(self) -> SPHSolver:
-        s = SPHSolver(self.state, self.materials, self.config)
-        s.loads.extend(self.loads)
-        return s
 
 
 def lattice(lo, hi, dx: float) -> np.ndarray:
