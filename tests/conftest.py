@@ -1,10 +1,10 @@
-"""Shared test helpers: a stand-in for the blast pipeline, and the study commands' group."""
+"""Shared test helpers: writing a stand-in run's summary, and the study commands' group
+(the studies take the function that runs one blast as ``runner``; the CLI takes it from
+click's context object, ``obj={"runner": ...}``)."""
 
 from __future__ import annotations
 
 import json
-import sys
-import types
 from pathlib import Path
 
 import click
@@ -19,14 +19,6 @@ def write_summary(output, summary: dict) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary))
     return summary
-
-
-def install_fake_run_blast(monkeypatch, run_blast):
-    """Put ``run_blast`` where studies import it (``rockblast.blast.run_blast``)."""
-    mod = types.ModuleType("rockblast.blast")
-    mod.run_blast = run_blast
-    monkeypatch.setitem(sys.modules, "rockblast.blast", mod)
-    return mod
 
 
 @pytest.fixture

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from conftest import install_fake_run_blast, write_summary
+from conftest import write_summary
 from rockblast.errors import InputError
 from rockblast.materials.library import get_material
 from rockblast.study import calibrate, read_measurements
@@ -51,8 +51,8 @@ def fake_run_blast(design, *, preset=None, output, progress=False, overrides=Non
 
 
 @pytest.fixture
-def fake_blast(monkeypatch):
-    return install_fake_run_blast(monkeypatch, fake_run_blast)
+def fake_blast():
+    return fake_run_blast
 
 
 def measurements(tmp_path, heights=HEIGHTS, blank_time=()):
@@ -84,6 +84,7 @@ def test_calibration_recovers_the_known_optimum(tmp_path, fake_blast):
         [("explosive_energy", 0.6, 2.0), ("rock_tensile_strength", 0.05, 0.2)],
         output=out,
         max_runs=60,
+        runner=fake_blast,
     )
     fitted = {p["name"]: p["fitted"] for p in res["parameters"]}
     assert fitted["explosive_energy"] == pytest.approx(TRUE_K, rel=0.01)
@@ -111,6 +112,7 @@ def test_calibration_at_a_bound_is_flagged(tmp_path, fake_blast):
         [("explosive_energy", 0.5, 1.1)],
         output=tmp_path / "c",
         max_runs=25,
+        runner=fake_blast,
     )
     p = res["parameters"][0]
     assert p["at_bound"] and p["fitted"] == pytest.approx(1.1)  # the truth 1.3 is outside
@@ -141,7 +143,7 @@ def test_cli_bad_input_exits_2_and_writes_nothing(
     ]
     for p in params:
         args += ["--param", p]
-    res = CliRunner().invoke(cli_group, args)
+    res = CliRunner().invoke(cli_group, args, obj={"runner": fake_blast})
     assert res.exit_code == 2, res.output
     assert not out.exists()
 
@@ -164,6 +166,7 @@ def test_cli_calibrate_json(tmp_path, cli_group, fake_blast):
             str(tmp_path / "c"),
             "--json",
         ],
+        obj={"runner": fake_blast},
     )
     assert res.exit_code == 0, res.output
     got = json.loads(res.stdout)

@@ -397,7 +397,7 @@ def test_sweep_refuses_a_negative_delay_on_one_hole(tmp_path):
 
 
 def test_calibrate_without_a_comparable_run_finds_no_optimum(tmp_path, monkeypatch):
-    from conftest import install_fake_run_blast, write_summary
+    from conftest import write_summary
     from rockblast.study import calibrate
 
     def no_face(design, *, preset=None, output, progress=False, overrides=None):
@@ -413,7 +413,6 @@ def test_calibrate_without_a_comparable_run_finds_no_optimum(tmp_path, monkeypat
         ]
         return write_summary(output, {"face": face, "particles": 1, "steps": 1, "wall_s": 0.0})
 
-    install_fake_run_blast(monkeypatch, no_face)
     meas = tmp_path / "m.csv"
     meas.write_text("height_m,velocity_m_s\n9.72,20\n3.02,12\n")
     res = calibrate(
@@ -422,6 +421,7 @@ def test_calibrate_without_a_comparable_run_finds_no_optimum(tmp_path, monkeypat
         [("explosive_energy", 0.6, 2.0)],
         output=tmp_path / "c",
         max_runs=4,
+        runner=no_face,
     )
     assert res["optimum_found"] is False and res["best_run"] is None
     assert all(p["fitted"] is None for p in res["parameters"])

@@ -415,7 +415,7 @@ def test_face_results_give_the_end_velocity_and_the_plateau_flag():
     from pathlib import Path
     from types import SimpleNamespace
 
-    from rockblast.blast import _face_results
+    from rockblast.blast.outcomes import face_results
     from rockblast.design import load_design
 
     d = load_design(Path(__file__).resolve().parents[1] / "examples" / "el_aljibe.toml")
@@ -429,7 +429,7 @@ def test_face_results_give_the_end_velocity_and_the_plateau_flag():
         monitors={n: SimpleNamespace(kind="cluster", ids=np.arange(7)) for n in hist}
     )
     mons = [SimpleNamespace(name=n, history=lambda h=h: h) for n, h in hist.items()]
-    rows = {r["name"]: r for r in _face_results(d, case, mons)}
+    rows = {r["name"]: r for r in face_results(d, case, mons)}
     assert rows["fragment_1"]["plateau_found"] is False
     assert rows["fragment_1"]["end_velocity_m_s"] == pytest.approx(20.0)
     assert rows["fragment_1"]["end_time_ms"] == pytest.approx(60.0)

@@ -4,15 +4,13 @@ the ``rockblast sweep`` command — with a fast fake of run_blast (never the sol
 from __future__ import annotations
 
 import json
-import sys
-import types
 from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from conftest import install_fake_run_blast, write_summary
+from conftest import write_summary
 from rockblast.design import design_from_dict, read_toml
 from rockblast.errors import InputError, InputErrors
 from rockblast.study import firing_groups, make_spec, run_variant, set_path, sweep
@@ -197,8 +195,8 @@ def fake_run_blast(design, *, preset=None, output, progress=False, overrides=Non
 
 
 @pytest.fixture
-def fake_blast(monkeypatch):
-    return install_fake_run_blast(monkeypatch, fake_run_blast)
+def fake_blast():
+    return fake_run_blast
 
 
 @pytest.fixture(scope="module")
@@ -218,7 +216,7 @@ def test_energy_factor_scales_the_jwl_of_the_run(tmp_path, fake_blast):
     from rockblast.materials.library import get_material
 
     spec = make_spec(EL_ALJIBE, [("explosive_energy", 1.5)], output=tmp_path / "run")
-    res = run_variant(spec)
+    res = run_variant(spec, fake_blast)
     assert res["status"] == "ok", res.get("error")
     base = get_material("el_aljibe_emulsion").eos
     assert res["summary"]["explosive_E0_Pa"] == pytest.approx(1.5 * base.E0, rel=1e-12)
@@ -235,7 +233,12 @@ def test_energy_factor_scales_the_jwl_of_the_run(tmp_path, fake_blast):
 def test_sweep_writes_one_summary_per_variant(tmp_path, fake_blast, client):
     out = tmp_path / "sweep"
     table = sweep(
-        three_rows(tmp_path), "delay", ["25 ms", "50ms", 0.075], output=out, client=client
+        three_rows(tmp_path),
+        "delay",
+        ["25 ms", "50ms", 0.075],
+        output=out,
+        client=client,
+        runner=fake_blast,
     )
     labels = ["delay=25ms", "delay=50ms", "delay=0.075"]
     for lab in labels:
@@ -262,15 +265,13 @@ def test_failed_variant_is_reported_not_fatal(tmp_path, monkeypatch, client):
             raise RuntimeError("solver blew up")
         return fake_run_blast(design, **kw)
 
-    mod = types.ModuleType("rockblast.blast")
-    mod.run_blast = boom
-    monkeypatch.setitem(sys.modules, "rockblast.blast", mod)
     table = sweep(
         EL_ALJIBE,
         "holes[0].stemming.length",
         ["1.5 m", "2m", "2.4 m"],
         output=tmp_path / "s",
         client=client,
+        runner=boom,
     )
     assert [r["status"] for r in table["rows"]] == ["ok", "ok", "failed"]
     assert "solver blew up" in table["rows"][2]["error"]
@@ -292,7 +293,9 @@ def test_failed_variant_is_reported_not_fatal(tmp_path, monkeypatch, client):
 def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, cli_group, fake_blast, args):
     out = tmp_path / "out"
     res = CliRunner().invoke(
-        cli_group, ["sweep", str(three_rows(tmp_path)), *args, "--output", str(out)]
+        cli_group,
+        ["sweep", str(three_rows(tmp_path)), *args, "--output", str(out)],
+        obj={"runner": fake_blast},
     )
     assert res.exit_code == 2, res.output
     assert "error" in res.output.lower()
@@ -318,6 +321,7 @@ def test_cli_sweep_json(tmp_path, cli_group, fake_blast, client, monkeypatch):
             str(out),
             "--json",
         ],
+        obj={"runner": fake_blast},
     )
     assert res.exit_code == 0, res.output
     got = json.loads(res.stdout)

@@ -107,9 +107,23 @@ def sweep_cmd(design, delays, params, preset, output, scheduler, workers, as_jso
     sweep_specs(design, parameter, values, preset=preset, output=out)  # fail before Dask
     _require_dask()
     result = sweep(
-        design, parameter, values, preset=preset, output=out, scheduler=scheduler, n_workers=workers
+        design,
+        parameter,
+        values,
+        preset=preset,
+        output=out,
+        scheduler=scheduler,
+        n_workers=workers,
+        runner=_runner(),
     )
     emit(result, as_json, _human_sweep)
+
+
+def _runner():
+    """What runs one blast: the click context's ``obj["runner"]`` when a caller (a test)
+    gives one, else None (rockblast.blast.run_blast)."""
+    obj = click.get_current_context().obj
+    return obj.get("runner") if isinstance(obj, dict) else None
 
 
 def _require_dask() -> None:
@@ -179,7 +193,13 @@ def calibrate_cmd(design, measurements, params, preset, output, max_runs, thread
     set_threads(threads)  # the blasts run in this process, one after another
     out = Path(output or f"calibration_{Path(design).stem}")
     result = calibrate(
-        design, measurements, parameters, preset=preset, output=out, max_runs=max_runs
+        design,
+        measurements,
+        parameters,
+        preset=preset,
+        output=out,
+        max_runs=max_runs,
+        runner=_runner(),
     )
     emit(result, as_json, _human_calibration)
 

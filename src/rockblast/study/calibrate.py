@@ -163,11 +163,20 @@ def _bounds(design_path, parameters, preset):
 
 
 def calibrate(
-    design_path, measurements_csv, parameters, *, preset=None, output, max_runs=30, seed=0
+    design_path,
+    measurements_csv,
+    parameters,
+    *,
+    preset=None,
+    output,
+    max_runs=30,
+    seed=0,
+    runner=None,
 ) -> dict:
     """Fit ``parameters`` = [(name, lower, upper), ...] (names as in
     :mod:`rockblast.study.variants`; bounds in SI or with units) to the measurements.
-    Writes ``calibration.json`` and ``calibration.md`` in ``output``; returns the JSON."""
+    Writes ``calibration.json`` and ``calibration.md`` in ``output``; returns the JSON.
+    ``runner``: what runs one blast (default :func:`rockblast.blast.run_blast`)."""
     meas = read_measurements(measurements_csv)
     design = load_design(design_path, preset)
     check_heights(design, meas["height_m"], f"{measurements_csv}:height_m")
@@ -196,7 +205,7 @@ def calibrate(
             output=Path(output) / "runs" / f"run_{len(runs):03d}",
             label=f"run_{len(runs):03d}",
         )
-        res = run_variant(spec)
+        res = run_variant(spec, runner)
         v, t = face_values(res["summary"], meas["height_m"])
         j = objective(meas, v, t) if res["status"] == "ok" else PENALTY
         runs.append(

@@ -159,16 +159,21 @@ def _client(scheduler, n_workers, n_tasks):
     return client, close
 
 
-def run_tasks(specs, *, scheduler=None, n_workers=None, client=None) -> list[dict]:
+def run_tasks(specs, *, scheduler=None, n_workers=None, client=None, runner=None) -> list[dict]:
     """Run the specs on Dask (``client`` given, ``scheduler`` address, or a LocalCluster);
-    results in the order of the specs."""
+    results in the order of the specs. ``runner``: what runs one blast (default
+    :func:`rockblast.blast.run_blast`; it travels to the workers, so it must pickle)."""
     close = None
     if client is None:
         client, close = _client(scheduler, n_workers, len(specs))
     try:
         futures = [
             client.submit(
-                run_variant, s, key=f"rockblast-{s['label']}-{i}-{time.time_ns()}", pure=False
+                run_variant,
+                s,
+                runner,
+                key=f"rockblast-{s['label']}-{i}-{time.time_ns()}",
+                pure=False,
             )
             for i, s in enumerate(specs)
         ]
@@ -189,15 +194,19 @@ def sweep(
     n_workers=None,
     client=None,
     overrides=None,
+    runner=None,
 ) -> dict:
     """Run ``design_path`` once per value of ``parameter``; returns the ``sweep.json``
-    contents: ``sweep`` (what was swept) and ``rows`` (one per variant, in value order)."""
+    contents: ``sweep`` (what was swept) and ``rows`` (one per variant, in value order).
+    ``runner``: what runs one blast (:func:`run_tasks`)."""
     values = list(values)
     specs = sweep_specs(
         design_path, parameter, values, preset=preset, output=output, overrides=overrides
     )
     t0 = time.perf_counter()
-    results = run_tasks(specs, scheduler=scheduler, n_workers=n_workers, client=client)
+    results = run_tasks(
+        specs, scheduler=scheduler, n_workers=n_workers, client=client, runner=runner
+    )
     rows = [sweep_row(r, v) for r, v in zip(results, values, strict=True)]
     table = {
         "sweep": {

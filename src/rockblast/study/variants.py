@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rockblast.blast import run_blast
 from rockblast.design import design_from_dict, read_toml
 from rockblast.errors import InputError, InputErrors
 from rockblast.study.materials import ENERGY, TENSILE, change_material, with_materials
@@ -248,23 +249,23 @@ def make_spec(design_path, changes, *, preset=None, output, label=None, override
     }
 
 
-def run_variant(spec: dict) -> dict:
-    """Task body: validate the spec's design in its run folder and call
-    :func:`rockblast.blast.run_blast`. Failures are returned, not raised, so that one bad
-    variant does not end a sweep."""
+def run_variant(spec: dict, runner=None) -> dict:
+    """Task body: validate the spec's design in its run folder and run it with ``runner``
+    (a function with :func:`rockblast.blast.run_blast`'s signature, the default; tests give
+    their own). Failures are returned, not raised, so that one bad variant does not end a
+    sweep."""
     t0 = time.perf_counter()
     out = Path(spec["output"])
     result = {"label": spec.get("label"), "output": str(out), "values_si": spec["values_si"]}
+    runner = run_blast if runner is None else runner
     try:
-        from rockblast.blast import run_blast
-
         raw = spec["design"]
         if spec["materials"]:
             raw = with_materials(
                 raw, spec["materials"], out.parent / "_materials" / f"{out.name}.toml"
             )
         design = design_from_dict(raw, base_dir=spec["base_dir"])
-        summary = run_blast(
+        summary = runner(
             design,
             preset=spec["preset"],
             output=out,
