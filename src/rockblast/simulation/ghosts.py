@@ -91,13 +91,13 @@ def interface_weights(fem, x_free, x_ghost):
     w = np.zeros((x_ghost.shape[0], faces.shape[1]))
     for j in range(cand.shape[1]):
         f = faces[cand[:, j]]
-        wj, dist = _face_projection(fem.x[f], x_ghost)
+        wj, dist = face_projection(fem.x[f], x_ghost)
         better = dist < best_d
         best_d[better], nodes[better], w[better] = dist[better], f[better], wj[better]
     return nodes, w
 
 
-def _face_projection(xf, p):
+def face_projection(xf, p):
     """Shape weights of the closest point of each face (nf, k, dim) to p, and distance."""
     if xf.shape[1] == 2:  # 2D edge a → b
         a, b = xf[:, 0], xf[:, 1]
