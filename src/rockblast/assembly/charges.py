@@ -23,10 +23,10 @@ and the VOD are unchanged and 1 − V_CJ = P_CJ/(ρ0D²) is unchanged.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
+from rockblast.design.scaling import dilution_factor  # noqa: F401  (re-exported)
 from rockblast.errors import InputError
 
 CHARGE_SCALINGS = ("slot", "equivalent_energy")
@@ -79,11 +79,6 @@ def column_lighting(segments, speeds, depth, primer_depths, primer_times) -> tup
             best = np.minimum(best, tp + np.abs(tau - tau_p))
         t[on] = best
     return t, unlit
-
-
-def dilution_factor(diameter: float, spacing: float) -> float:
-    """f = πd/(4S): real charge per unit thickness ρπd²/(4S) over the slot's ρd."""
-    return math.pi * diameter / (4.0 * spacing)
 
 
 def explosive_variant(material, density: float | None = None, factor: float = 1.0, label: str = ""):

@@ -10,6 +10,12 @@ import math
 SECTION_CHARGE_RATIO = 2.0
 
 
+def dilution_factor(diameter: float, spacing: float) -> float:
+    """f = πd/(4S): the real row's charge per unit thickness ρπd²/(4S) over the slot's ρd
+    (a 2D section standing for a row of holes of charge diameter d, S apart)."""
+    return math.pi * diameter / (4.0 * spacing)
+
+
 def section_charge(design, summary: dict) -> dict:
     """The 2D section's charge per metre of thickness as modelled, next to the real row's.
 
@@ -26,7 +32,7 @@ def section_charge(design, summary: dict) -> dict:
     slot = summary["section_charge_kg_per_m"]
     dia = summary["charge_diameter_m"]
     if mode == "equivalent_energy":
-        modelled = [q * math.pi * d / (4.0 * S) for q, d in zip(slot, dia, strict=True)]
+        modelled = [q * dilution_factor(d, S) for q, d in zip(slot, dia, strict=True)]
     else:
         modelled = list(slot)
     row = [None if S is None else q / S for q in summary["charge_mass_kg"]]
