@@ -5,6 +5,9 @@ Central differences with a lumped mass (Belytschko, Liu & Moran 2000, §6.2), in
 same kick–drift–kick order as the SPH solver: v½ = vⁿ + ½dt aⁿ, xⁿ⁺¹ = xⁿ + dt v½,
 σⁿ⁺¹ from the rates at mid-step, aⁿ⁺¹ = fⁿ⁺¹/m, vⁿ⁺¹ = v½ + ½dt aⁿ⁺¹. Constrained
 degrees of freedom hold their prescribed velocity.
+
+The material update is inlined from materials/point_update.py; Numba's cache does not
+see a change there, so this file must change (or its cache be cleared) with it.
 """
 
 from __future__ import annotations

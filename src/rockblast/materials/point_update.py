@@ -14,9 +14,14 @@ solver's artificial viscosity), :func:`material_point_update` does, in order:
    by (1 − D) and floored at p_min; then the damage model's own tensile limit
    (RHT: p_t*·fc, Riedel et al. 1999; JH-2: −T(1 − D), Johnson & Holmquist 1994).
 
-Where damage grew during the step, the old tensile pressure is first scaled by
-(1 − Dⁿ⁺¹)/(1 − Dⁿ), so that the pressure work does not use a tension the damaged
-material can no longer carry.
+Energy consistency: S½ and p½ are the means of exactly the stresses the forces act with
+at tⁿ and tⁿ⁺¹ (pⁿ as stored, p* limited like pⁿ⁺¹), so that Σ m Δe equals the work of
+the leapfrog's forces and the total energy is conserved (the SPH identity Σ_a m_a
+σ_a:D_a/ρ_a = −Σ_a m_a a_a·v_a, e.g. Monaghan 2005, Rep. Prog. Phys. 68:1703). Before,
+the predictor p* skipped the tensile limit: where RHT held p at p_t*·fc (a few MPa) the
+energy booked ½(pⁿ + p_EOS) with p_EOS ~ K tr ε (a hundred MPa), and a pulse-loaded
+cavity of kalatongke_ore showed 19 % of the input work as created heat
+(tests/test_energy_conservation_rht.py).
 """
 
 from __future__ import annotations
@@ -87,6 +92,20 @@ def equivalent_rate(rate):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def tension_limited(p, str_id, str_par, damage, eqr):
+    """p held at the damage model's own tensile pressure limit (RHT: p_t*·fc, Riedel et al.
+    1999; JH-2: −T(1 − D), Johnson & Holmquist 1994); other models and p ≥ 0 unchanged
+    (both limits are ≤ 0, and they cost a rate factor and a fixed point per point)."""
+    if p >= 0.0:
+        return p
+    if str_id == STRENGTH_RHT:
+        return max(p, tensile_pressure_limit(str_par, damage, eqr))
+    if str_id == STRENGTH_JH2:
+        return max(p, jh2_tensile_pressure_limit(str_par, damage))
+    return p
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def material_point_update(
     dt,
     t_new,
@@ -137,14 +156,11 @@ def material_point_update(
     for i in range(3, 6):
         dev += (S0[i] + S[i]) * rate[i]
     e_dev = e + dt * (dev / rho_mid + heat)
-    p_old = p
-    if damage < 1.0 and dmg > damage and p_old < 0.0:
-        p_old *= (1.0 - dmg) / (1.0 - damage)
     ps, _c, _f = point_pressure(
         eos_id,
         eos_par,
         rho_new,
-        e_dev - dt * p_old * trd / rho_mid,
+        e_dev - dt * p * trd / rho_mid,
         t_new,
         t_light,
         dx0,
@@ -156,7 +172,11 @@ def material_point_update(
         burn_1mvcj,
         rho0,
     )
-    e_new = e_dev - dt * 0.5 * (p_old + ps) * trd / rho_mid
+    # The predictor takes the damage model's tensile limit as pⁿ⁺¹ does: the pressure work
+    # ½(pⁿ + p*) tr D is then that of the pressures the forces act with (the EOS alone
+    # goes on to a far larger tension, ~K tr ε, and booked it as phantom heat).
+    ps = tension_limited(ps, str_id, str_par, dmg, eqr)
+    e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure(
         eos_id,
         eos_par,
@@ -173,15 +193,7 @@ def material_point_update(
         burn_1mvcj,
         rho0,
     )
-    # Damage models own their tensile pressure limit (RHT: p_t*·fc, JH-2: −T(1−D));
-    # both limits are ≤ 0, so only tension needs them (they cost a rate factor and
-    # a fixed point per point).
-    if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, tensile_pressure_limit(str_par, dmg, eqr))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, jh2_tensile_pressure_limit(str_par, dmg))
-    return e_new, pn, cn, f, dmg, dep, w
+    return e_new, tension_limited(pn, str_id, str_par, dmg, eqr), cn, f, dmg, dep, w
 
 
 # ---------------------------------------------------------------------- NumPy twins
@@ -259,18 +271,18 @@ def material_point_update_numpy(
     weight = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0])
     dev = float(np.sum(weight * (S_old + S_new) * rate))
     e_dev = e + dt * (dev / rho_mid + heat)
-    p_old = p
-    if damage < 1.0 and dmg > damage and p_old < 0.0:
-        p_old *= (1.0 - dmg) / (1.0 - damage)
     args = (t_new, t_light, dx0, burn, dmg, p_min, burn_beta, burn_d, burn_1mvcj, rho0)
-    ps = point_pressure_numpy(eos_id, eos_par, rho_new, e_dev - dt * p_old * trd / rho_mid, *args)[
-        0
-    ]
-    e_new = e_dev - dt * 0.5 * (p_old + ps) * trd / rho_mid
+
+    def limited(pr):
+        if pr < 0.0 and str_id == STRENGTH_RHT:
+            return max(pr, float(tensile_pressure_limit_np(str_par, dmg, eqr)))
+        if pr < 0.0 and str_id == STRENGTH_JH2:
+            return max(pr, float(jh2_tensile_pressure_limit(str_par, dmg)))
+        return pr
+
+    ps = limited(
+        point_pressure_numpy(eos_id, eos_par, rho_new, e_dev - dt * p * trd / rho_mid, *args)[0]
+    )
+    e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure_numpy(eos_id, eos_par, rho_new, e_new, *args)
-    if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, float(tensile_pressure_limit_np(str_par, dmg, eqr)))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, float(jh2_tensile_pressure_limit(str_par, dmg)))
-    return S_new, e_new, pn, cn, f, dmg, dep, w
+    return S_new, e_new, limited(pn), cn, f, dmg, dep, w

@@ -15,7 +15,12 @@ oscillates at O(dt²) without drift (a predictor–corrector with one evaluation
 Heun's method amplifies every oscillation by (ωdt)⁴/4 per step). The pressure work
 uses p½ = ½(pⁿ + p*) with p* from a predicted energy (second order for any EOS).
 Pressure is p = F·p_EOS (F the burn fraction of programmed-burn materials), tension
-scaled by (1 − D) and floored at the material's p_min.
+scaled by (1 − D) and floored at the material's p_min; the RHT/JH-2 tensile limit holds
+p* as it holds pⁿ⁺¹, so that the energy books the work of the forces' own stresses.
+
+The constitutive body is inlined from materials/point_update.py. Numba's cache checks
+only the file that defines a cached function, so after a change there the compiled
+``constitutive`` of this file is stale until this file changes or its cache is cleared.
 """
 
 from __future__ import annotations

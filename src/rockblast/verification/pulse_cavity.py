@@ -161,14 +161,15 @@ def pulse_cavity(
     rho: float = CUI_RHO,
     peak: float = ELASTIC_PEAK,
     period: float = CUI_PERIOD,
-    rock: str | None = None,
+    rock=None,
     rings=None,
     t_end: float | None = None,
     artificial_stress: bool = False,
 ) -> Case:
     """The pulse-loaded cavity (module docstring). ``dx`` defaults to a/4; ``extent`` is
     the quarter model's side L (m); ``peak`` Pm (Pa) and ``period`` ΔT (s) of the
-    half-cosine pulse; ``rock`` a library material name (default: linear elastic E, ν, ρ);
+    half-cosine pulse; ``rock`` a library material name or a Material with an RHT-style
+    EOS (A1 = K; default: linear elastic E, ν, ρ);
     ``rings`` radii (m) of the probe rings (default :func:`default_rings`).
 
     ``t_end`` defaults to ΔT + (r_max − a)/c_p: the load is over and its last signal has
@@ -187,11 +188,11 @@ def pulse_cavity(
         mats = [elastic_material(E, nu, rho, "rock")]
         name = "elastic"
     else:
-        mat = get_material(rock)
+        mat = get_material(rock) if isinstance(rock, str) else rock
         el = rock_elastic_constants(mat)
         E, nu, rho = el["E"], el["nu"], el["rho"]
         mats = [mat]
-        name = rock
+        name = mat.name
     nsv = MaterialTable(mats).nsv
     st = make_state(x, dx, rho, nsv=nsv)
     viscous_outer_edges(st, extent, dx)
