@@ -107,6 +107,15 @@ def thick_cylinder_radial(r, a, R, pressure):
     return -np.asarray(pressure, float) * a**2 / (R**2 - a**2) * (R**2 / r**2 - 1.0)
 
 
+def cracked_zone_radial(r, a, pressure):
+    """Radial stress (tension positive) in a radially cracked zone around a hole under
+    internal pressure P: the wedges between the cracks carry no hoop stress (σ_θ = 0), so
+    equilibrium d(r σ_r)/dr = σ_θ gives σ_r = −P a/r (Kutter & Fairhurst 1971, Int. J.
+    Rock Mech. Min. Sci. 8:181). The reference for a rock whose tensile strength is far
+    below the Lamé hoop stress P(a/r)² out to the rings: it decays as 1/r, not 1/r²."""
+    return -pressure * a / np.asarray(r, float)
+
+
 def circular_cavity_wall(x, dx, cavity) -> BoreholeWall:
     """Wall faces of the cavity r < a on a cell-centred lattice of spacing dx starting at
     the origin: every face shared by a cavity cell and a rock cell, normal from the cavity
