@@ -46,6 +46,11 @@ Numerics, measured (validation/attenuation_pulse.py):
   (:func:`clear_of_wall`); beyond, dx = a/4 reads ~15–20 % above Lamé at every radius
   (a/6: 2–9 %, a/8: ±10 %), which shifts P, not α.
 
+* An RHT rock loaded far above its tensile strength (kalatongke_ore at Pm = 50 MPa) does
+  not follow Lamé: bands at the tensile pressure limit split it into wedges and the rings
+  read 4–6 × Lamé, 1.1–1.4 × the cracked zone's P a/r (:func:`cracked_zone_radial`;
+  docs/rht.md).
+
 Outer boundary in the quasi-static regime: dashpots have no static stiffness; their
 traction ρ c_p v follows the edge velocity, i.e. dP/dt. With Cui's ratio ΔT c_p/L ≈ 9
 (ΔT = 10 ms, L = 5 m) that is nearly enough: the outer rings (0.6–0.9L) peak a little
