@@ -4,9 +4,10 @@ The defect (docs/output.md, "Measured closure"): in a pulse-loaded cavity of
 ``kalatongke_ore`` the recorded internal energy grew beyond the work put in, 19 % of the
 peak load work at 0.8 ms. Cause: the energy update's pressure predictor p* skipped the
 model's tensile limit, so wherever RHT held the pressure at p_t*·fc (−2.9 MPa for this
-ore) the work ½(pⁿ + p*) tr D was booked with the EOS tension K tr ε (~−100 MPa) instead
+ore) the work ½(pⁿ + p*) tr D was booked with the EOS tension K tr ε (−15 to −42 MPa) instead
 of the limited pressure the forces act with (materials/point_update.py). Energy came
-back on recompression, so the runs ended near 2 % while the mechanics were untouched.
+back on recompression, so the runs ended near 2 %; the mechanics felt it only through the
+EOS term B0 ρ0 e (invisibly here, a 4 % longer throw in the Kalatongke section).
 
 Two checks that fail with the old update:
 

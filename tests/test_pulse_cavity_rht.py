@@ -1,8 +1,8 @@
 """The 50 MPa pulse cavity in kalatongke_ore (RHT) is a radially cracked zone, not Lamé.
 
 The ring peaks of this case read 4–6 times Lamé's P(a/r)², which looked like the energy
-defect of tests/test_energy_conservation_rht.py; it is not (that fix leaves the mechanics
-unchanged: kinetic energy and load work agree to 4 digits). At 50 MPa the Lamé hoop stress
+defect of tests/test_energy_conservation_rht.py; it is not (in this case that fix leaves
+kinetic energy, load work and ring peaks unchanged to 4 digits). At 50 MPa the Lamé hoop stress
 at the wall is 50 MPa against a tensile pressure limit p_t*·fc of −2.9 MPa (rate-raised to
 ≈ −3.5 MPa): bands of particles at that limit, with q = 0 (the apex of the failure
 surface), run from the wall to the edge along rays (2 bands at dx = a/4, 4 at a/6) and

@@ -19,7 +19,7 @@ at tⁿ and tⁿ⁺¹ (pⁿ as stored, p* limited like pⁿ⁺¹), so that Σ m 
 the leapfrog's forces and the total energy is conserved (the SPH identity Σ_a m_a
 σ_a:D_a/ρ_a = −Σ_a m_a a_a·v_a, e.g. Monaghan 2005, Rep. Prog. Phys. 68:1703). Before,
 the predictor p* skipped the tensile limit: where RHT held p at p_t*·fc (a few MPa) the
-energy booked ½(pⁿ + p_EOS) with p_EOS ~ K tr ε (a hundred MPa), and a pulse-loaded
+energy booked ½(pⁿ + p_EOS) with p_EOS ~ K tr ε (tens of MPa), and a pulse-loaded
 cavity of kalatongke_ore showed 19 % of the input work as created heat
 (tests/test_energy_conservation_rht.py).
 """
