@@ -19,7 +19,7 @@ import pytest
 
 from rockblast.analysis import crush
 from rockblast.empirical.stresses import attenuation_exponent, dynamic_stresses
-from rockblast.materials.layout import EOS_JWL
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.library import get_material
 from rockblast.sph.borehole import explosion_isentrope_C, isentrope_pressure
 from rockblast.verification.confined import (

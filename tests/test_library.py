@@ -10,8 +10,8 @@ from click.testing import CliRunner
 from rockblast.cli.main import cli
 from rockblast.errors import InputError
 from rockblast.materials.eos import JWLEOS, LinearEOS
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.export import write_library_toml
-from rockblast.materials.layout import EOS_JWL, STRENGTH_RHT
 from rockblast.materials.library import (
     get_material,
     load_library,
@@ -19,6 +19,7 @@ from rockblast.materials.library import (
     material_names,
 )
 from rockblast.materials.material import Material
+from rockblast.materials.strength.rht_params import ID as STRENGTH_RHT
 from rockblast.materials.strength.rht_params import RHT_BETAC, RHT_FC, RHTParams
 from rockblast.materials.strength.soil_and_foam import SoilAndFoamParams
 

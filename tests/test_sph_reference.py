@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rockblast.materials.strength.compiled import positive_part_scaled
+from rockblast.materials.tensors import positive_part_scaled
 from rockblast.sph import interactions, kernels, neighbours
 from rockblast.sph.reference import artificial_stress_numpy, rates_numpy
 

@@ -6,14 +6,7 @@ import numpy as np
 import pytest
 
 from rockblast.errors import InputError
-from rockblast.materials.layout import (
-    FAILURE_TENSILE,
-    STRENGTH_DRUCKER_PRAGER,
-    STRENGTH_ELASTIC,
-    STRENGTH_NONE,
-    STRENGTH_SOIL_AND_FOAM,
-    STRENGTH_VON_MISES,
-)
+from rockblast.materials.layout import STRENGTH_NONE
 from rockblast.materials.programmed_burn import (
     burn_fraction,
     burn_fraction_numpy,
@@ -23,13 +16,21 @@ from rockblast.materials.strength import DruckerPrager, Elastic, TensileFailure,
 from rockblast.materials.strength.compiled import (
     failure_update,
     failure_update_numpy,
-    max_principal,
-    positive_part_scaled,
-    positive_part_scaled_numpy,
     strength_update,
     strength_update_numpy,
 )
 from rockblast.materials.strength.soil_and_foam import SoilAndFoamParams
+from rockblast.materials.tensors import (
+    max_principal,
+    positive_part_scaled,
+    positive_part_scaled_numpy,
+)
+
+FAILURE_TENSILE = TensileFailure.MODEL_ID
+STRENGTH_ELASTIC = Elastic.MODEL_ID
+STRENGTH_VON_MISES = VonMises.MODEL_ID
+STRENGTH_DRUCKER_PRAGER = DruckerPrager.MODEL_ID
+STRENGTH_SOIL_AND_FOAM = SoilAndFoamParams.MODEL_ID
 
 MODELS = {
     STRENGTH_NONE: None,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from rockblast.assembly.charges import dilution_factor, explosive_variant
-from rockblast.materials.layout import EOS_JWL
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.library import get_material
 from rockblast.sph.borehole import BoreholeLoad
 from rockblast.sph.column_load import GasColumnLoad

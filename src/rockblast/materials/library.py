@@ -19,7 +19,7 @@ from rockblast.errors import InputError, did_you_mean
 from rockblast.materials.bonded import BondedParticleParams
 from rockblast.materials.burn import ProgrammedBurn
 from rockblast.materials.material import Material
-from rockblast.materials.registry import EOS_MODELS, FAILURE_MODELS, STRENGTH_MODELS
+from rockblast.materials.registry import models
 from rockblast.units import parse_quantity
 
 DATA_DIR = Path(__file__).parent / "data"
@@ -51,15 +51,6 @@ _NAME_DIMS = {
     "rho0": "density",
     "density": "density",
 }
-
-
-def _load_models() -> None:
-    """Import every model module so that the registries are filled."""
-    import rockblast.materials.eos  # noqa: F401
-    import rockblast.materials.strength  # noqa: F401  (the SPH-side strength models)
-    import rockblast.materials.strength.jh2  # noqa: F401
-    import rockblast.materials.strength.rht_params  # noqa: F401
-    import rockblast.materials.strength.soil_and_foam  # noqa: F401
 
 
 def _dimension(cls, name: str) -> str | None:
@@ -151,7 +142,6 @@ def _model_table(registry: dict, table, where: str, fill: dict):
 
 def build_material(name: str, raw: dict, file: str) -> Material:
     """A validated :class:`Material` from one raw library entry."""
-    _load_models()
     where = f"{file}: {name}"
     if not isinstance(raw, dict):
         raise InputError(where, raw, "an entry must be a table")
@@ -167,11 +157,11 @@ def build_material(name: str, raw: dict, file: str) -> Material:
     fill = {"rho0": rho, "density": rho}
     strength = failure = eos = burn = None
     if "strength" in raw:
-        strength = _model_table(STRENGTH_MODELS, raw["strength"], f"{where}.strength", fill)
+        strength = _model_table(models("strength"), raw["strength"], f"{where}.strength", fill)
     if "failure" in raw:
-        failure = _model_table(FAILURE_MODELS, raw["failure"], f"{where}.failure", fill)
+        failure = _model_table(models("failure"), raw["failure"], f"{where}.failure", fill)
     if "eos" in raw:
-        eos = _model_table(EOS_MODELS, raw["eos"], f"{where}.eos", fill)
+        eos = _model_table(models("eos"), raw["eos"], f"{where}.eos", fill)
     elif hasattr(strength, "polynomial_eos"):
         eos = strength.polynomial_eos()  # RHT carries its own polynomial EOS
     if "burn" in raw:

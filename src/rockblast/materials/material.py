@@ -10,8 +10,8 @@ import numpy as np
 
 from rockblast.errors import InputError
 from rockblast.materials.burn import ProgrammedBurn
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.layout import (
-    EOS_JWL,
     EOS_NONE,
     FAILURE_NONE,
     N_EOS_PAR,

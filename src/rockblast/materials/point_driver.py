@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rockblast.errors import InputError
-from rockblast.materials.layout import STRENGTH_JH2, STRENGTH_RHT
 
 PATHS = ("uniaxial-compression", "uniaxial-tension", "triaxial", "hydrostatic", "cyclic")
 _ARRAYS = (
@@ -60,15 +59,17 @@ def point_model(strength, eos=None, failure=None, name: str = "", density=None) 
     """A :class:`PointModel` from parameter dataclasses (RHT, JH-2 or any registered one);
     ``density``: the material's, for models whose EOS and strength do not carry one."""
     from rockblast.materials.eos.compiled import eos_pressure_sound
+    from rockblast.materials.registry import unit_for
     from rockblast.materials.strength import compiled
-    from rockblast.materials.strength.jh2 import jh2_strength_update, jh2_tensile_pressure_limit
     from rockblast.materials.strength.rht import NSV_RHT, SV_COMPACTION, tensile_pressure_limit
     from rockblast.materials.strength.rht_eos import p_alpha_pressure
+    from rockblast.materials.strength.rht_params import ID as RHT_ID
     from rockblast.materials.strength.rht_update import rht_strength_update
 
     spar = np.asarray(strength.to_array(), dtype=np.float64)
     sid = strength.MODEL_ID
-    if sid == STRENGTH_RHT:
+    unit = unit_for(strength)
+    if sid == RHT_ID:  # RHT owns its p–α pressure (rht_eos.py), so it has its own driver
 
         def pressure(rho, e, sv):
             p, _, sv[SV_COMPACTION] = p_alpha_pressure(spar, rho, e, sv[SV_COMPACTION])
@@ -91,23 +92,17 @@ def point_model(strength, eos=None, failure=None, name: str = "", density=None) 
         eid, epar = eos.MODEL_ID, np.asarray(eos.to_array(), dtype=np.float64)
         fid = 0 if failure is None else failure.MODEL_ID
         fpar = None if failure is None else np.asarray(failure.to_array(), dtype=np.float64)
-        base = (
-            (lambda *a: jh2_strength_update(spar, *a))
-            if sid == STRENGTH_JH2
-            else (lambda *a: compiled.strength_update(sid, spar, *a))
-        )
 
         def update(S, p, rate, spin, dt, er, ep, sv, rho, e, d):
-            w, dl, d = base(S, p, rate, spin, dt, er, ep, sv, rho, e, d)
+            w, dl, d = compiled.strength_update(
+                sid, spar, S, p, rate, spin, dt, er, ep, sv, rho, e, d
+            )
             if fid:
                 d = compiled.failure_update(fid, fpar, S, p, rate, dt, d)
             return w, dl, d
 
-        floor = (
-            (lambda d, r: jh2_tensile_pressure_limit(spar, d))
-            if sid == STRENGTH_JH2
-            else (lambda d, r: -math.inf)
-        )
+        lim = unit.tension_limit_nb
+        floor = (lambda d, r: -math.inf) if lim is None else (lambda d, r: lim(spar, d, r))
         m = PointModel(
             name,
             update,
@@ -117,7 +112,7 @@ def point_model(strength, eos=None, failure=None, name: str = "", density=None) 
                 density if density is not None else getattr(eos, "rho0", None) or strength.density
             ),
             float(spar[0]),
-            int(getattr(strength, "NSV", 0)),
+            len(unit.state),
         )
     h = 1e-6
     sv = np.zeros(max(m.nsv, 1))

@@ -21,22 +21,20 @@ material can no longer carry.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from rockblast.materials.eos.compiled import eos_pressure_sound, eos_pressure_sound_numpy
-from rockblast.materials.layout import STRENGTH_JH2, STRENGTH_RHT
 from rockblast.materials.programmed_burn import burn_fraction, burn_fraction_numpy
 from rockblast.materials.strength.compiled import (
     failure_update,
     failure_update_numpy,
     strength_update,
     strength_update_numpy,
+    tension_limited,
+    tension_limited_numpy,
 )
-from rockblast.materials.strength.jh2 import jh2_tensile_pressure_limit
-from rockblast.materials.strength.rht import tensile_pressure_limit, tensile_pressure_limit_np
+from rockblast.materials.tensors import equivalent_rate
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -69,21 +67,6 @@ def point_pressure(
     if p < 0.0:
         p *= 1.0 - damage
     return max(p, p_min), c, f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def equivalent_rate(rate):
-    """ε̇_eq = √(⅔ D:D) of a Voigt tensor row (tensor shear components)."""
-    return math.sqrt(
-        2.0
-        / 3.0
-        * (
-            rate[0] ** 2
-            + rate[1] ** 2
-            + rate[2] ** 2
-            + 2.0 * (rate[3] ** 2 + rate[4] ** 2 + rate[5] ** 2)
-        )
-    )
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -174,13 +157,10 @@ def material_point_update(
         rho0,
     )
     # Damage models own their tensile pressure limit (RHT: p_t*·fc, JH-2: −T(1−D));
-    # both limits are ≤ 0, so only tension needs them (they cost a rate factor and
+    # the limits are ≤ 0, so only tension needs them (they cost a rate factor and
     # a fixed point per point).
     if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, tensile_pressure_limit(str_par, dmg, eqr))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, jh2_tensile_pressure_limit(str_par, dmg))
+        pn = tension_limited(str_id, str_par, dmg, eqr, pn)
     return e_new, pn, cn, f, dmg, dep, w
 
 
@@ -269,8 +249,5 @@ def material_point_update_numpy(
     e_new = e_dev - dt * 0.5 * (p_old + ps) * trd / rho_mid
     pn, cn, f = point_pressure_numpy(eos_id, eos_par, rho_new, e_new, *args)
     if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, float(tensile_pressure_limit_np(str_par, dmg, eqr)))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, float(jh2_tensile_pressure_limit(str_par, dmg)))
+        pn = tension_limited_numpy(str_id, str_par, dmg, eqr, pn)
     return S_new, e_new, pn, cn, f, dmg, dep, w

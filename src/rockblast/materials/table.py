@@ -19,18 +19,17 @@ from typing import Any
 
 import numpy as np
 
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.layout import (
-    EOS_JWL,
     EOS_NONE,
     FAILURE_NONE,
     N_EOS_PAR,
     N_FAILURE_PAR,
     N_STRENGTH_PAR,
-    STRENGTH_DRUCKER_PRAGER,
     STRENGTH_NONE,
-    STRENGTH_SOIL_AND_FOAM,
 )
 from rockblast.materials.material import flat_row
+from rockblast.materials.registry import unit_of
 
 ALPHA, BETA, AS_EPS, P_MIN, SHEAR, BURN_BETA, BURN_D, BURN_1MVCJ, RHO0, ADAPT_H = range(10)
 N_PROPS = 10
@@ -102,7 +101,9 @@ class MaterialTable:
         self.failure_id[i], self.failure_par[i] = flat_row(
             spec.failure, N_FAILURE_PAR, FAILURE_NONE
         )
-        self.nsv = max(self.nsv, int(getattr(spec.strength, "NSV", 0)))
+        s_unit = unit_of("strength", int(self.strength_id[i]))
+        e_unit = unit_of("eos", int(self.eos_id[i]))
+        self.nsv = max(self.nsv, len(s_unit.state) if s_unit else 0)
         solid = spec.strength is not None
         pr = self.props[i]
         pr[ALPHA] = 1.0 if spec.av_alpha is None else spec.av_alpha
@@ -111,13 +112,12 @@ class MaterialTable:
         pr[SHEAR] = _shear(spec.strength)
         pr[RHO0] = self.eos_par[i, 0]
         pr[ADAPT_H] = float((not solid) if spec.adaptive_h is None else spec.adaptive_h)
+        # the strength model's pressure floor first, then the EOS's (JWL: no tension)
         floor = NO_FLOOR
-        if self.strength_id[i] == STRENGTH_DRUCKER_PRAGER:
-            floor = -self.strength_par[i, 3]
-        elif self.strength_id[i] == STRENGTH_SOIL_AND_FOAM:
-            floor = self.strength_par[i, 5]
-        elif self.eos_id[i] == EOS_JWL:
-            floor = 0.0  # detonation products carry no tension
+        if s_unit is not None and s_unit.pressure_floor is not None:
+            floor = s_unit.pressure_floor(self.strength_par[i])
+        elif e_unit is not None and e_unit.pressure_floor is not None:
+            floor = e_unit.pressure_floor(self.eos_par[i])
         pr[P_MIN] = floor if spec.p_min is None else spec.p_min
         pr[BURN_BETA] = -1.0
         if spec.burn is not None:

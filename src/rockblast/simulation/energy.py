@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockblast.materials.layout import EOS_JWL
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.table import SHEAR
 from rockblast.sph.state import FIXED, GHOST, VISCOUS
 

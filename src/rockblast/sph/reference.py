@@ -8,20 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockblast.materials.strength.compiled import positive_part_scaled_numpy
+from rockblast.materials.tensors import positive_part_scaled_numpy, voigt_to_matrix
 from rockblast.sph.kernels import kernel_numpy, shape_numpy
 from rockblast.sph.state import FIXED
-
-_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0))
-
-
-def voigt_to_tensor(v6: np.ndarray) -> np.ndarray:
-    """(N, 6) Voigt → (N, 3, 3) symmetric tensors."""
-    t = np.zeros(v6.shape[:-1] + (3, 3))
-    for i, (a, b) in enumerate(_PAIRS):
-        t[..., a, b] = v6[..., i]
-        t[..., b, a] = v6[..., i]
-    return t
 
 
 def rates_numpy(
@@ -104,8 +93,8 @@ def rates_numpy(
 
     # stress pass, end-of-step geometry
     dx, r, w, on, grad = pair_geometry(pad(x))
-    sig = voigt_to_tensor(sigma)
-    ras = voigt_to_tensor(rstress)
+    sig = voigt_to_matrix(sigma)
+    ras = voigt_to_matrix(rstress)
     fw = np.where(on, shape_numpy(kernel_id, dim, r / hb)[0] * as_winv, 0.0) ** as_n
     ka, kb = k_a[..., None, None], k_b[..., None, None]
     as_pair = fw[..., None, None] * (ka * ras[:, None] + kb * ras[None, :])

@@ -26,7 +26,6 @@ import numpy as np
 from numba import njit, prange
 
 from rockblast.materials.point_update import material_point_update, point_pressure
-from rockblast.materials.strength.compiled import positive_part_scaled
 from rockblast.materials.table import (
     ADAPT_H,
     AS_EPS,
@@ -37,6 +36,7 @@ from rockblast.materials.table import (
     RHO0,
     SHEAR,
 )
+from rockblast.materials.tensors import positive_part_scaled
 from rockblast.sph.state import FIXED, GHOST
 
 

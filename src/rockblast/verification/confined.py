@@ -41,8 +41,8 @@ import numpy as np
 from rockblast.analysis import crush
 from rockblast.empirical.borehole import coupled_wall_pressure, explosion_pressure
 from rockblast.empirical.stresses import attenuation_exponent
+from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.eos.jwl import explosion_isentrope_C, isentrope_pressure
-from rockblast.materials.layout import EOS_JWL
 from rockblast.materials.library import get_material
 from rockblast.materials.strength.rht import NSV_RHT
 from rockblast.sph.solver import SPHConfig

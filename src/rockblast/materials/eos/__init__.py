@@ -1,6 +1,6 @@
-"""Equations of state: one module per model, each a frozen parameter dataclass registered
-in :data:`rockblast.materials.registry.EOS_MODELS`, NumPy functions and a Numba scalar
-twin. Solvers call :func:`rockblast.materials.eos.compiled.eos_pressure_sound`.
+"""Equations of state: one module per model (its ``UNIT``: a frozen parameter dataclass,
+a Numba scalar ``pressure_c2`` and its NumPy twin), listed in the
+registry. Solvers call :func:`rockblast.materials.eos.compiled.eos_pressure_sound`.
 """
 
 from rockblast.materials.eos.ideal_gas import IdealGasEOS

@@ -1,4 +1,4 @@
-"""Pieces shared by the EOS modules: the sound-speed floor and array packing.
+"""Pieces shared by the EOS modules: the sound-speed floor and the NumPy evaluation.
 
 Every EOS module gives (p, c²) from the exact partial derivatives,
 c² = ∂p/∂ρ|_e + (p/ρ²)·∂p/∂e|_ρ (the isentropic derivative, since de = (p/ρ²)dρ on an
@@ -9,34 +9,26 @@ below any physical sound speed, so it never hides a real wave.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
-from rockblast.materials.layout import N_EOS_PAR
+from rockblast.materials.registry import ParamRow, unit_for
 
 C2_FLOOR = 1.0e-6  # (m/s)²: c >= 1 mm/s
 
 
-def pack(values) -> np.ndarray:
-    """A zero-padded float64 row of length ``N_EOS_PAR`` holding ``values`` in order."""
-    out = np.zeros(N_EOS_PAR, dtype=np.float64)
-    vals = np.asarray(values, dtype=np.float64)
-    out[: vals.size] = vals
-    return out
+class EOSMethods(ParamRow):
+    """NumPy evaluation shared by the parameter dataclasses (through ``to_array`` and the
+    model unit's ``update_np``, the vectorised ``(par, rho, e) -> (p, c2)``)."""
 
-
-class EOSMethods:
-    """NumPy evaluation shared by the parameter dataclasses (through ``to_array``).
-
-    Subclasses set ``_numpy`` to the module's vectorised ``(par, rho, e) -> (p, c2)``.
-    """
-
-    _numpy = None
+    KIND: ClassVar[str] = "eos"
 
     def pressure_c2(self, rho, e):
         """Pressure (Pa) and unfloored c² (m²/s²) for density rho (kg/m³), e (J/kg)."""
         rho = np.asarray(rho, dtype=np.float64)
         e = np.asarray(e, dtype=np.float64)
-        return type(self)._numpy(self.to_array(), rho, e)
+        return unit_for(self).update_np(self.to_array(), rho, e)
 
     def pressure(self, rho, e):
         """Pressure (Pa)."""

@@ -10,18 +10,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
 from numba import njit
 
-from rockblast.materials.eos.common import EOSMethods, pack
-from rockblast.materials.layout import EOS_IDEAL_GAS
-from rockblast.materials.registry import register_eos
+from rockblast.materials.eos.common import EOSMethods
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.validation import NONNEGATIVE, POSITIVE, validate_fields
 
 RHO0, GAMMA, E0 = 0, 1, 2
 
+ID = 4
+NAME = "ideal_gas"
 
-@register_eos
+
 @dataclass(frozen=True)
 class IdealGasEOS(EOSMethods):
     """Reference density (kg/m³), ratio of specific heats γ > 1, initial energy e0 (J/kg)."""
@@ -30,8 +30,9 @@ class IdealGasEOS(EOSMethods):
     gamma: float
     e0: float = 0.0
 
-    MODEL: ClassVar[str] = "ideal_gas"
-    MODEL_ID: ClassVar[int] = EOS_IDEAL_GAS
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("rho0", "gamma", "e0")
     UNITS: ClassVar[dict[str, str]] = {
         "rho0": "density",
         "gamma": "dimensionless",
@@ -42,9 +43,6 @@ class IdealGasEOS(EOSMethods):
         validate_fields(
             self, {"rho0": POSITIVE, "gamma": (1.0, None, False, True), "e0": NONNEGATIVE}
         )
-
-    def to_array(self) -> np.ndarray:
-        return pack([self.rho0, self.gamma, self.e0])
 
     @property
     def p0(self) -> float:
@@ -67,4 +65,4 @@ def pressure_c2(par, rho, e):
     return p, g1 * e + p / rho * g1
 
 
-IdealGasEOS._numpy = staticmethod(pressure_c2_numpy)
+UNIT = ModelUnit("eos", IdealGasEOS, pressure_c2, pressure_c2_numpy)

@@ -20,15 +20,16 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from rockblast.materials.eos.common import EOSMethods, pack
-from rockblast.materials.layout import EOS_JWL
-from rockblast.materials.registry import register_eos
+from rockblast.materials.eos.common import EOSMethods
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.validation import ANY, NONNEGATIVE, POSITIVE, validate_fields
 
 RHO0, A, B, R1, R2, OMEGA, E0, D, PCJ = range(9)
 
+ID = 3
+NAME = "jwl"
 
-@register_eos
+
 @dataclass(frozen=True)
 class JWLEOS(EOSMethods):
     """JWL set: A, B, E0 (and C) in Pa, R1, R2, ω dimensionless, D m/s, PCJ Pa.
@@ -49,8 +50,9 @@ class JWLEOS(EOSMethods):
     PCJ: float | None = None
     C: float | None = None
 
-    MODEL: ClassVar[str] = "jwl"
-    MODEL_ID: ClassVar[int] = EOS_JWL
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("rho0", "A", "B", "R1", "R2", "omega", "E0", "D", "PCJ")
     UNITS: ClassVar[dict[str, str]] = {
         "rho0": "density",
         "A": "pressure",
@@ -78,21 +80,6 @@ class JWLEOS(EOSMethods):
         if self.C is not None:
             rules["C"] = ANY
         validate_fields(self, rules)
-
-    def to_array(self) -> np.ndarray:
-        return pack(
-            [
-                self.rho0,
-                self.A,
-                self.B,
-                self.R1,
-                self.R2,
-                self.omega,
-                self.E0,
-                self.D or 0.0,
-                self.PCJ or 0.0,
-            ]
-        )
 
 
 def explosion_isentrope_C(par) -> float:
@@ -176,4 +163,9 @@ def pressure_c2(par, rho, e):
     return p, -V / rho * df + w * e + p * w / rho
 
 
-JWLEOS._numpy = staticmethod(pressure_c2_numpy)
+def no_tension(row) -> float:
+    """Pressure floor of detonation products: they carry no tension (p ≥ 0)."""
+    return 0.0
+
+
+UNIT = ModelUnit("eos", JWLEOS, pressure_c2, pressure_c2_numpy, pressure_floor=no_tension)

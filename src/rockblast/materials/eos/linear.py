@@ -12,15 +12,16 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from rockblast.materials.eos.common import EOSMethods, pack
-from rockblast.materials.layout import EOS_LINEAR
-from rockblast.materials.registry import register_eos
+from rockblast.materials.eos.common import EOSMethods
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.validation import POSITIVE, validate_fields
 
 RHO0, K = 0, 1
 
+ID = 1
+NAME = "linear"
 
-@register_eos
+
 @dataclass(frozen=True)
 class LinearEOS(EOSMethods):
     """Reference density ``rho0`` (kg/m³) and bulk modulus ``K`` (Pa)."""
@@ -28,15 +29,13 @@ class LinearEOS(EOSMethods):
     rho0: float
     K: float
 
-    MODEL: ClassVar[str] = "linear"
-    MODEL_ID: ClassVar[int] = EOS_LINEAR
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("rho0", "K")
     UNITS: ClassVar[dict[str, str]] = {"rho0": "density", "K": "pressure"}
 
     def __post_init__(self):
         validate_fields(self, {"rho0": POSITIVE, "K": POSITIVE})
-
-    def to_array(self) -> np.ndarray:
-        return pack([self.rho0, self.K])
 
 
 def pressure_c2_numpy(par, rho, e):
@@ -54,4 +53,4 @@ def pressure_c2(par, rho, e):
     return k * (rho / rho0 - 1.0), k / rho0
 
 
-LinearEOS._numpy = staticmethod(pressure_c2_numpy)
+UNIT = ModelUnit("eos", LinearEOS, pressure_c2, pressure_c2_numpy)

@@ -20,16 +20,17 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from rockblast.materials.eos.common import EOSMethods, pack
-from rockblast.materials.layout import EOS_MIE_GRUNEISEN
-from rockblast.materials.registry import register_eos
+from rockblast.materials.eos.common import EOSMethods
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.validation import ANY, NONNEGATIVE, POSITIVE, validate_fields
 
 RHO0, C0, S, GAMMA0 = range(4)
 DEN_MIN = 1.0e-3
 
+ID = 5
+NAME = "mie_gruneisen"
 
-@register_eos
+
 @dataclass(frozen=True)
 class MieGruneisenEOS(EOSMethods):
     """ρ0 (kg/m³), bulk sound speed C0 (m/s), Hugoniot slope S, Grüneisen γ0."""
@@ -39,8 +40,9 @@ class MieGruneisenEOS(EOSMethods):
     S: float
     gamma0: float
 
-    MODEL: ClassVar[str] = "mie_gruneisen"
-    MODEL_ID: ClassVar[int] = EOS_MIE_GRUNEISEN
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("rho0", "C0", "S", "gamma0")
     UNITS: ClassVar[dict[str, str]] = {
         "rho0": "density",
         "C0": "velocity",
@@ -50,9 +52,6 @@ class MieGruneisenEOS(EOSMethods):
 
     def __post_init__(self):
         validate_fields(self, {"rho0": POSITIVE, "C0": POSITIVE, "S": NONNEGATIVE, "gamma0": ANY})
-
-    def to_array(self) -> np.ndarray:
-        return pack([self.rho0, self.C0, self.S, self.gamma0])
 
 
 def pressure_c2_numpy(par, rho, e):
@@ -101,4 +100,4 @@ def pressure_c2(par, rho, e):
     return p, dp_h / rho0 + p / (rho * rho) * g0 * rho0
 
 
-MieGruneisenEOS._numpy = staticmethod(pressure_c2_numpy)
+UNIT = ModelUnit("eos", MieGruneisenEOS, pressure_c2, pressure_c2_numpy)

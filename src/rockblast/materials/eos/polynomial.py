@@ -22,15 +22,16 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from rockblast.materials.eos.common import EOSMethods, pack
-from rockblast.materials.layout import EOS_POLYNOMIAL
-from rockblast.materials.registry import register_eos
+from rockblast.materials.eos.common import EOSMethods
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.validation import ANY, POSITIVE, validate_fields
 
 RHO0, A1, A2, A3, B0, B1, T1, T2 = range(8)
 
+ID = 2
+NAME = "polynomial"
 
-@register_eos
+
 @dataclass(frozen=True)
 class PolynomialEOS(EOSMethods):
     """Coefficients in Pa (A1–A3, T1, T2), B0 and B1 dimensionless, ``rho0`` kg/m³."""
@@ -44,8 +45,9 @@ class PolynomialEOS(EOSMethods):
     T1: float | None = None  # LS-DYNA: T1 blank -> T1 = A1
     T2: float = 0.0
 
-    MODEL: ClassVar[str] = "polynomial"
-    MODEL_ID: ClassVar[int] = EOS_POLYNOMIAL
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("rho0", "A1", "A2", "A3", "B0", "B1", "T1", "T2")
     UNITS: ClassVar[dict[str, str]] = {
         "rho0": "density",
         "A1": "pressure",
@@ -89,9 +91,6 @@ class PolynomialEOS(EOSMethods):
             **kw,
         )
 
-    def to_array(self) -> np.ndarray:
-        return pack([self.rho0, self.A1, self.A2, self.A3, self.B0, self.B1, self.T1, self.T2])
-
 
 def pressure_c2_numpy(par, rho, e):
     """Vectorised p and c² = ∂p/∂ρ|e + (p/ρ²)∂p/∂e|ρ, with dμ/dρ = 1/ρ0."""
@@ -125,4 +124,4 @@ def pressure_c2(par, rho, e):
     return p, dpdrho + p / (rho * rho) * dpde
 
 
-PolynomialEOS._numpy = staticmethod(pressure_c2_numpy)
+UNIT = ModelUnit("eos", PolynomialEOS, pressure_c2, pressure_c2_numpy)

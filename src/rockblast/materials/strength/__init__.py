@@ -1,8 +1,8 @@
-"""Deviatoric strength and tensile-failure models for the SPH solver.
+"""Deviatoric strength and tensile-failure models, one unit per model (its module's ``UNIT``).
 
-Importing the package registers the models (``STRENGTH_MODELS``/``FAILURE_MODELS``):
-"elastic", "von_mises", "drucker_prager" and the failure model "tensile". The compiled
-dispatcher every solver calls is :func:`rockblast.materials.strength.compiled.strength_update`.
+The package exports the simple models' parameter classes; the registry
+(:mod:`rockblast.materials.registry`) lists every model module. The compiled dispatcher
+every solver calls is :func:`rockblast.materials.strength.compiled.strength_update`.
 """
 
 from rockblast.materials.strength.drucker_prager import DruckerPrager

@@ -18,14 +18,16 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
+from numba import njit
 
 from rockblast.errors import InputError
-from rockblast.materials.layout import STRENGTH_DRUCKER_PRAGER
-from rockblast.materials.registry import register_strength
-from rockblast.materials.strength.elastic import padded
+from rockblast.materials.registry import ModelUnit, StrengthRow
+from rockblast.materials.strength.elastic import rotate_and_predict
+from rockblast.materials.tensors import radial_return, radial_return_np, trial_deviator_np
 from rockblast.materials.validation import NONNEGATIVE, POSITIVE, check_range, validate_fields
 
+ID = 3
+NAME = "drucker_prager"
 MATCHES = ("plane_strain", "outer_cone")
 
 
@@ -43,9 +45,29 @@ def dp_plane_strain(phi_deg: float, c: float) -> tuple[float, float]:
     return t / d, 3.0 * c / d
 
 
-@register_strength
+@njit(cache=True, inline="always", error_model="numpy")
+def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """Elastic trial, then the radial return to √J2 = (1 − D)k + 3αp at the EOS p."""
+    G = rotate_and_predict(par, S, rate, spin, dt, damage)
+    w, dep = radial_return(S, G, (1.0 - damage) * par[2] + 3.0 * par[1] * p, rho)
+    return w, dep, damage
+
+
+def update_np(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """Twin of :func:`update_nb` (3×3 matrices); (S_new, sv, w, Δε_p, D)."""
+    G = par[0] * (1.0 - damage)
+    s = trial_deviator_np(S, rate, spin, dt, G)
+    s, w, dep = radial_return_np(s, G, (1.0 - damage) * par[2] + 3.0 * par[1] * p, rho)
+    return s, sv, w, dep, damage
+
+
+def tension_floor(row) -> float:
+    """The material table's pressure floor: p ≥ −t_cut (slot 3 of the row)."""
+    return -float(row[3])
+
+
 @dataclass(frozen=True)
-class DruckerPrager:
+class DruckerPrager(StrengthRow):
     """G (Pa), friction angle (deg), cohesion c (Pa), tension cutoff (Pa, ≥ 0), match."""
 
     shear_modulus: float
@@ -54,8 +76,9 @@ class DruckerPrager:
     tension_cutoff: float | None = None
     match: str = "plane_strain"
 
-    MODEL: ClassVar[str] = "drucker_prager"
-    MODEL_ID: ClassVar[int] = STRENGTH_DRUCKER_PRAGER
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("shear_modulus", "alpha", "k", "t_cut")
     NSV: ClassVar[int] = 0
     ALIASES: ClassVar[dict[str, str]] = {
         "G": "shear_modulus",
@@ -93,13 +116,19 @@ class DruckerPrager:
         return fn(self.friction_angle_deg, self.cohesion)
 
     @property
+    def alpha(self) -> float:
+        return self.alpha_k[0]
+
+    @property
+    def k(self) -> float:
+        return self.alpha_k[1]
+
+    @property
     def t_cut(self) -> float:
         """Largest mean tension carried (Pa): the given cutoff, capped at the cone apex."""
         alpha, k = self.alpha_k
         apex = k / (3.0 * alpha) if alpha > 0.0 else math.inf
         return apex if self.tension_cutoff is None else min(self.tension_cutoff, apex)
 
-    def to_array(self) -> np.ndarray:
-        alpha, k = self.alpha_k
-        t = self.t_cut
-        return padded([self.shear_modulus, alpha, k, t if math.isfinite(t) else 1e300])
+
+UNIT = ModelUnit("strength", DruckerPrager, update_nb, update_np, pressure_floor=tension_floor)

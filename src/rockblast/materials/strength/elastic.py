@@ -1,7 +1,8 @@
 """Linear-elastic deviatoric response (Hooke's law in rate form, Jaumann-objective).
 
 dS/dt = 2G(ε̇ − ⅓ tr(ε̇) I) + ΩS − SΩ (Libersky & Petschek 1991; Gray, Monaghan &
-Swift 2001). The pressure comes from the EOS; the shear modulus G is the only parameter.
+Swift 2001). The pressure comes from the EOS; the shear modulus G is the only parameter,
+degraded to (1 − D)G by damage.
 """
 
 from __future__ import annotations
@@ -9,30 +10,47 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
+from numba import njit
 
-from rockblast.materials.layout import N_STRENGTH_PAR, STRENGTH_ELASTIC
-from rockblast.materials.registry import register_strength
+from rockblast.materials.registry import ModelUnit, StrengthRow
+from rockblast.materials.tensors import elastic_trial, jaumann_rotate, trial_deviator_np
 from rockblast.materials.validation import POSITIVE, validate_fields
 
-
-def padded(values) -> np.ndarray:
-    """A zero-padded float64 row of length ``N_STRENGTH_PAR``."""
-    out = np.zeros(N_STRENGTH_PAR, dtype=np.float64)
-    vals = np.asarray(values, dtype=np.float64)
-    out[: vals.size] = vals
-    return out
+ID = 1
+NAME = "elastic"
 
 
-@register_strength
+@njit(cache=True, inline="always", error_model="numpy")
+def rotate_and_predict(par, S, rate, spin, dt, damage):
+    """Jaumann rotation and elastic trial with G = (1 − D)·par[0]; returns G (the shared
+    first half of the elastic, von Mises, Drucker–Prager and soil-and-foam updates)."""
+    G = par[0] * (1.0 - damage)
+    jaumann_rotate(S, spin, dt)
+    elastic_trial(S, rate, G, dt)
+    return G
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """S ← S + (ΩS − SΩ)dt + 2G(1 − D) dev(D)dt; nothing dissipated."""
+    rotate_and_predict(par, S, rate, spin, dt, damage)
+    return 0.0, 0.0, damage
+
+
+def update_np(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """Twin of :func:`update_nb` (3×3 matrices); (S_new, sv, w, Δε_p, D)."""
+    return trial_deviator_np(S, rate, spin, dt, par[0] * (1.0 - damage)), sv, 0.0, 0.0, damage
+
+
 @dataclass(frozen=True)
-class Elastic:
+class Elastic(StrengthRow):
     """Shear modulus ``shear_modulus`` (Pa)."""
 
     shear_modulus: float
 
-    MODEL: ClassVar[str] = "elastic"
-    MODEL_ID: ClassVar[int] = STRENGTH_ELASTIC
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("shear_modulus",)
     NSV: ClassVar[int] = 0
     ALIASES: ClassVar[dict[str, str]] = {"G": "shear_modulus", "SHEAR": "shear_modulus"}
     UNITS: ClassVar[dict[str, str]] = {"shear_modulus": "pressure"}
@@ -45,5 +63,5 @@ class Elastic:
         """G = E/(2(1 + ν))."""
         return cls(shear_modulus=E / (2.0 * (1.0 + nu)))
 
-    def to_array(self) -> np.ndarray:
-        return padded([self.shear_modulus])
+
+UNIT = ModelUnit("strength", Elastic, update_nb, update_np)

@@ -33,15 +33,12 @@ import numpy as np
 from numba import njit
 
 from rockblast.errors import InputError
-from rockblast.materials.layout import STRENGTH_JH2
-from rockblast.materials.registry import register_strength
-from rockblast.materials.strength.elastic import padded
-from rockblast.materials.strength.rht_update import (
-    _rotate_and_trial,
-    equivalent_stress,
-    trial_deviator_np,
-)
+from rockblast.materials.registry import ModelUnit, StrengthRow
+from rockblast.materials.tensors import equivalent_stress, rotate_and_trial, trial_deviator_np
 from rockblast.materials.validation import ANY, NONNEGATIVE, POSITIVE, validate_fields
+
+ID = 5
+NAME = "jh2"
 
 (
     JH2_G,
@@ -85,9 +82,8 @@ ALIASES = {
 }
 
 
-@register_strength
 @dataclass(frozen=True)
-class JH2Params:
+class JH2Params(StrengthRow):
     """JH-2 parameters in SI (LS-DYNA names accepted as aliases, see ``ALIASES``)."""
 
     density: float
@@ -111,8 +107,25 @@ class JH2Params:
     beta: float = 0.0
     erosion_strain: float = 2.0
 
-    MODEL: ClassVar[str] = "jh2"
-    MODEL_ID: ClassVar[int] = STRENGTH_JH2
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    # the row layout, indices JH2_* above
+    PARAMS: ClassVar[tuple[str, ...]] = (
+        "shear_modulus",
+        "a",
+        "n",
+        "b",
+        "m",
+        "c",
+        "eps0",
+        "tensile_strength",
+        "sfmax",
+        "sigma_hel",
+        "p_hel",
+        "d1",
+        "d2",
+        "eps_f_min",
+    )
     NSV: ClassVar[int] = NSV_JH2
     ALIASES: ClassVar[dict[str, str]] = ALIASES
     UNITS: ClassVar[dict[str, str]] = {
@@ -223,26 +236,6 @@ class JH2Params:
 
         return PolynomialEOS(rho0=self.density, A1=self.k1, A2=self.k2, A3=self.k3, T1=self.k1)
 
-    def to_array(self) -> np.ndarray:
-        return padded(
-            [
-                self.shear_modulus,
-                self.a,
-                self.n,
-                self.b,
-                self.m,
-                self.c,
-                self.eps0,
-                self.tensile_strength,
-                self.sfmax,
-                self.sigma_hel,
-                self.p_hel,
-                self.d1,
-                self.d2,
-                self.eps_f_min,
-            ]
-        )
-
 
 @njit(cache=True, error_model="numpy")
 def jh2_strengths(par, p, eps_rate):
@@ -283,6 +276,17 @@ def jh2_tensile_pressure_limit(par, damage):
 
 
 @njit(cache=True, error_model="numpy")
+def tension_limit(par, damage, eps_rate):
+    """The unit's tension limit: −T(1 − D), rate-independent."""
+    return jh2_tensile_pressure_limit(par, damage)
+
+
+def tension_limit_np(par, damage, eps_rate):
+    """Twin of :func:`tension_limit`."""
+    return -par[JH2_T] * (1.0 - np.asarray(damage, dtype=float))
+
+
+@njit(cache=True, error_model="numpy")
 def jh2_return(q_tr, G, si, sf, ef, d0):
     """Plastic increment Δλ of the piecewise-linear consistency condition at fixed p."""
     dy = si - sf
@@ -300,7 +304,7 @@ def jh2_return(q_tr, G, si, sf, ef, d0):
 def jh2_strength_update(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """JH-2 point update with the strength-dispatcher signature (rht_update.py)."""
     G = par[JH2_G]
-    _rotate_and_trial(S, rate, spin, dt, G)
+    rotate_and_trial(S, rate, spin, dt, G)
     q_tr = equivalent_stress(S)
     si, sf, ef = jh2_strengths(par, p, eps_rate)
     if q_tr <= si - damage * (si - sf):
@@ -329,3 +333,13 @@ def jh2_strength_update_numpy(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rh
     )
     q_new = q_tr - 3.0 * G * dl
     return s_v * q_new / q_tr, sv, q_new * dl / rho, dl, min(1.0, damage + dl / ef)
+
+
+UNIT = ModelUnit(
+    "strength",
+    JH2Params,
+    jh2_strength_update,
+    jh2_strength_update_numpy,
+    tension_limit_nb=tension_limit,
+    tension_limit_np=tension_limit_np,
+)

@@ -25,11 +25,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
 from rockblast.errors import InputError
-from rockblast.materials.layout import N_STRENGTH_PAR, STRENGTH_RHT
-from rockblast.materials.registry import register_strength
+from rockblast.materials.registry import StrengthRow
 from rockblast.materials.validation import (
     ANY,
     FRACTION,
@@ -38,6 +35,9 @@ from rockblast.materials.validation import (
     POSITIVE,
     validate_fields,
 )
+
+ID = 4
+NAME = "rht"
 
 # --- index layout of RHTParams.to_array() (for the compiled RHT model) --------------
 (
@@ -82,6 +82,48 @@ from rockblast.materials.validation import (
     RHT_GAMMA_T,
 ) = range(39)
 N_RHT_PAR = 39  # RHT_GAMMA_C/T: γ of the cube-root rate regime, F = γ ε̇^(1/3) above EC/ET
+# the attribute stored in each slot, in the order of the RHT_* indices
+ROW_NAMES = (
+    "fc",
+    "fs_star",
+    "ft_star",
+    "failure_a",
+    "failure_n",
+    "q0",
+    "b_lode",
+    "shear_modulus",
+    "gc_star",
+    "gt_star",
+    "xi",
+    "d1",
+    "d2",
+    "eps_min",
+    "af",
+    "nf",
+    "eps0_c",
+    "eps0_t",
+    "eps_c_break",
+    "eps_t_break",
+    "beta_c",
+    "beta_t",
+    "ptf",
+    "erosion_strain",
+    "a1",
+    "a2",
+    "a3",
+    "b0",
+    "b1",
+    "t1",
+    "t2",
+    "p_el",
+    "p_co",
+    "n_p",
+    "alpha0",
+    "density",
+    "gamma",
+    "rate_gamma_c",
+    "rate_gamma_t",
+)
 
 ALIASES = {
     "RO": "density",
@@ -127,9 +169,8 @@ _PRESSURE = ("shear_modulus", "fc", "t1", "t2", "a1", "a2", "a3", "p_el", "p_co"
 _RATE = ("eps0_c", "eps0_t", "eps_c_break", "eps_t_break")
 
 
-@register_strength
 @dataclass(frozen=True)
-class RHTParams:
+class RHTParams(StrengthRow):
     """RHT parameter set in SI (see the module docstring for names and defaults)."""
 
     density: float
@@ -172,8 +213,9 @@ class RHTParams:
     onempa: float | None = None
 
     NSV: ClassVar[int] = 3  # internal variables per particle (rht.NSV_RHT)
-    MODEL: ClassVar[str] = "rht"
-    MODEL_ID: ClassVar[int] = STRENGTH_RHT
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ROW_NAMES
     ALIASES: ClassVar[dict[str, str]] = ALIASES
     UNITS: ClassVar[dict[str, str]] = {
         "density": "density",
@@ -268,49 +310,10 @@ class RHTParams:
             T2=self.t2,
         )
 
-    def to_array(self) -> np.ndarray:
-        out = np.zeros(N_STRENGTH_PAR, dtype=np.float64)
-        gc, gt = self.rate_gammas()
-        vals = [
-            self.fc,
-            self.fs_star,
-            self.ft_star,
-            self.failure_a,
-            self.failure_n,
-            self.q0,
-            self.b_lode,
-            self.shear_modulus,
-            self.gc_star,
-            self.gt_star,
-            self.xi,
-            self.d1,
-            self.d2,
-            self.eps_min,
-            self.af,
-            self.nf,
-            self.eps0_c,
-            self.eps0_t,
-            self.eps_c_break,
-            self.eps_t_break,
-            self.beta_c,
-            self.beta_t,
-            self.ptf,
-            self.erosion_strain,
-            self.a1,
-            self.a2,
-            self.a3,
-            self.b0,
-            self.b1,
-            self.t1,
-            self.t2,
-            self.p_el,
-            self.p_co,
-            self.n_p,
-            self.alpha0,
-            self.density,
-            self.gamma,
-            gc,
-            gt,
-        ]
-        out[:N_RHT_PAR] = vals
-        return out
+    @property
+    def rate_gamma_c(self) -> float:
+        return self.rate_gammas()[0]
+
+    @property
+    def rate_gamma_t(self) -> float:
+        return self.rate_gammas()[1]

@@ -27,11 +27,10 @@ ones end in the same state (only the cap's dependence on ε_p is taken at the st
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
+from rockblast.materials.registry import ModelUnit
 from rockblast.materials.strength import rht
 from rockblast.materials.strength.rht import (
     SV_COMPACTION,
@@ -43,13 +42,19 @@ from rockblast.materials.strength.rht import (
     rate_factors,
     shear_modulus,
     tensile_cutoff,
+    tensile_pressure_limit,
+    tensile_pressure_limit_np,
     y_elastic,
     y_fail,
     y_residual,
 )
-from rockblast.materials.strength.rht_params import RHT_ALPHA0, RHT_FC
-
-_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0))
+from rockblast.materials.strength.rht_params import RHT_ALPHA0, RHT_FC, RHTParams
+from rockblast.materials.tensors import (
+    equivalent_stress,
+    rotate_and_trial,
+    trial_deviator_np,
+    voigt_to_matrix,
+)
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,39 +77,6 @@ def current_surface(par, p, theta, fcv, ftv, eps_p, alpha, kappa0, d0, dlam, yf,
         beyond = dlam - need
     d = damage_after(par, p / par[RHT_FC], pt, d0, beyond)
     return (1.0 - d) * yf + d * y_residual(par, p), 1.0, d, beyond
-
-
-@njit(cache=True, error_model="numpy")
-def _rotate_and_trial(S, rate, spin, dt, G):
-    """S += (ΩS − SΩ)dt + 2G dev(rate) dt, with Ω from (Ω_xy, Ω_yz, Ω_zx).
-
-    Written on scalars: a 3×3 scratch array per particle and step would be a heap
-    allocation inside the solver's parallel loops.
-    """
-    s00, s11, s22, s01, s12, s20 = S[0], S[1], S[2], S[3], S[4], S[5]
-    a, b, c = spin[0] * dt, spin[1] * dt, spin[2] * dt  # Ω_01, Ω_12, Ω_20
-    # (ΩS − SΩ)_ij = Σ_k Ω_ik S_kj − S_ik Ω_kj with Ω_10 = −a, Ω_21 = −b, Ω_02 = −c
-    r00 = 2.0 * (a * s01 - c * s20)
-    r11 = 2.0 * (b * s12 - a * s01)
-    r22 = 2.0 * (c * s20 - b * s12)
-    r01 = a * (s11 - s00) + b * s20 - c * s12
-    r12 = b * (s22 - s11) + c * s01 - a * s20
-    r20 = c * (s00 - s22) + a * s12 - b * s01
-    tr = (rate[0] + rate[1] + rate[2]) / 3.0
-    g2 = 2.0 * G * dt
-    S[0] = s00 + r00 + g2 * (rate[0] - tr)
-    S[1] = s11 + r11 + g2 * (rate[1] - tr)
-    S[2] = s22 + r22 + g2 * (rate[2] - tr)
-    S[3] = s01 + r01 + g2 * rate[3]
-    S[4] = s12 + r12 + g2 * rate[4]
-    S[5] = s20 + r20 + g2 * rate[5]
-
-
-@njit(cache=True, error_model="numpy")
-def equivalent_stress(S):
-    """q = √(3 J2) of a deviatoric Voigt row."""
-    j2 = 0.5 * (S[0] * S[0] + S[1] * S[1] + S[2] * S[2]) + S[3] * S[3] + S[4] * S[4] + S[5] * S[5]
-    return math.sqrt(3.0 * j2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -133,7 +105,7 @@ def rht_yield(par, S, p, eps_rate, eps_p, sv, damage):
 def rht_strength_update(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """One RHT point update; see the module docstring."""
     G = shear_modulus(par, damage)
-    _rotate_and_trial(S, rate, spin, dt, G)
+    rotate_and_trial(S, rate, spin, dt, G)
     q_tr = equivalent_stress(S)
     if q_tr == 0.0:  # no deviator: nothing to return, whatever the surface (may be ≤ 0)
         return 0.0, 0.0, damage
@@ -200,24 +172,6 @@ def current_surface_np(par, p, theta, fcv, ftv, eps_p, alpha, kappa0, d0, dlam):
     return (1.0 - d) * yf + d * float(rht.y_residual_np(par, p)), 1.0, d, beyond
 
 
-def _mat(v):
-    m = np.zeros((3, 3))
-    for i, (a, b) in enumerate(_PAIRS):
-        m[a, b] = m[b, a] = v[i]
-    return m
-
-
-def trial_deviator_np(S, rate, spin, dt, G):
-    """Twin of the predictor with 3×3 matrices: s + (Ωs − sΩ)dt + 2G dev(D)dt (Voigt)."""
-    om = dt * np.array(
-        [[0.0, spin[0], -spin[2]], [-spin[0], 0.0, spin[1]], [spin[2], -spin[1], 0.0]]
-    )
-    de = dt * _mat(rate)
-    s = _mat(S)
-    s = s + om @ s - s @ om + 2.0 * G * (de - np.trace(de) / 3.0 * np.eye(3))
-    return np.array([s[a, b] for a, b in _PAIRS])
-
-
 def rht_strength_update_numpy(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """Reference twin with 3×3 matrices and scipy's brentq; returns
     (S_new, sv_new, w_dis, deps_p, damage)."""
@@ -226,7 +180,7 @@ def rht_strength_update_numpy(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rh
     sv = np.array(sv, dtype=float)
     G = float(rht.shear_modulus_np(par, damage))
     s_v = trial_deviator_np(S, rate, spin, dt, G)
-    s = _mat(s_v)
+    s = voigt_to_matrix(s_v)
     q_tr = np.sqrt(1.5 * np.sum(s * s))
     if q_tr == 0.0:
         return s_v, sv, 0.0, 0.0, damage
@@ -244,3 +198,14 @@ def rht_strength_update_numpy(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rh
     sv[SV_KAPPA] = k
     sv[SV_EPS_BEYOND] += beyond
     return s_v * (q_new / q_tr), sv, q_new * dl / rho, dl, d
+
+
+UNIT = ModelUnit(
+    "strength",
+    RHTParams,
+    rht_strength_update,
+    rht_strength_update_numpy,
+    state=("kappa", "compaction", "eps_beyond"),  # rht.SV_KAPPA, SV_COMPACTION, SV_EPS_BEYOND
+    tension_limit_nb=tensile_pressure_limit,
+    tension_limit_np=tensile_pressure_limit_np,
+)

@@ -19,18 +19,48 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+from numba import njit
 
 from rockblast.errors import InputError
-from rockblast.materials.layout import N_STRENGTH_PAR, STRENGTH_SOIL_AND_FOAM
-from rockblast.materials.registry import register_strength
+from rockblast.materials.registry import ModelUnit, StrengthRow
+from rockblast.materials.strength.elastic import rotate_and_predict
+from rockblast.materials.tensors import radial_return, radial_return_np, trial_deviator_np
 from rockblast.materials.validation import NONNEGATIVE, POSITIVE, validate_fields
 
+ID = 6
+NAME = "soil_and_foam"
 SF_G, SF_K_UNLOAD, SF_A0, SF_A1, SF_A2, SF_P_CUT = range(6)
 
 
-@register_strength
+@njit(cache=True, inline="always", error_model="numpy")
+def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """Elastic trial, then the radial return to (1 − D)√(a0 + a1 p + a2 p²) (0 below
+    p_cut or where the quadratic is ≤ 0)."""
+    G = rotate_and_predict(par, S, rate, spin, dt, damage)
+    a0, a1, a2, p_cut = par[SF_A0], par[SF_A1], par[SF_A2], par[SF_P_CUT]
+    f = a0 + a1 * p + a2 * p * p
+    lim = math.sqrt(f) * (1.0 - damage) if (p >= p_cut and f > 0.0) else 0.0
+    w, dep = radial_return(S, G, lim, rho)
+    return w, dep, damage
+
+
+def update_np(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
+    """Twin of :func:`update_nb` (3×3 matrices); (S_new, sv, w, Δε_p, D)."""
+    G = par[SF_G] * (1.0 - damage)
+    s = trial_deviator_np(S, rate, spin, dt, G)
+    f = par[SF_A0] + par[SF_A1] * p + par[SF_A2] * p * p
+    lim = np.sqrt(f) * (1.0 - damage) if (p >= par[SF_P_CUT] and f > 0) else 0.0
+    s, w, dep = radial_return_np(s, G, lim, rho)
+    return s, sv, w, dep, damage
+
+
+def cutoff_floor(row) -> float:
+    """The material table's pressure floor: p ≥ p_cut (LS-DYNA PC, slot 5)."""
+    return float(row[SF_P_CUT])
+
+
 @dataclass(frozen=True)
-class SoilAndFoamParams:
+class SoilAndFoamParams(StrengthRow):
     """G and K_unload (Pa), yield coefficients a0 (Pa²), a1 (Pa), a2 (–), cutoff p_cut (Pa)."""
 
     G: float
@@ -41,8 +71,10 @@ class SoilAndFoamParams:
     p_cut: float = 0.0
     curve: tuple | None = None  # ((eps_v, p), ...) loading curve, not flattened
 
-    MODEL: ClassVar[str] = "soil_and_foam"
-    MODEL_ID: ClassVar[int] = STRENGTH_SOIL_AND_FOAM
+    MODEL: ClassVar[str] = NAME
+    MODEL_ID: ClassVar[int] = ID
+    PARAMS: ClassVar[tuple[str, ...]] = ("G", "K_unload", "a0", "a1", "a2", "p_cut")
+    NSV: ClassVar[int] = 0
     ALIASES: ClassVar[dict[str, str]] = {
         "G": "G",
         "BULK": "K_unload",
@@ -103,7 +135,5 @@ class SoilAndFoamParams:
         f = self.a0 + self.a1 * p + self.a2 * p * p
         return np.where(p >= self.p_cut, np.sqrt(np.maximum(f, 0.0)), 0.0)
 
-    def to_array(self) -> np.ndarray:
-        out = np.zeros(N_STRENGTH_PAR, dtype=np.float64)
-        out[:6] = [self.G, self.K_unload, self.a0, self.a1, self.a2, self.p_cut]
-        return out
+
+UNIT = ModelUnit("strength", SoilAndFoamParams, update_nb, update_np, pressure_floor=cutoff_floor)
