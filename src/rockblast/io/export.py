@@ -25,11 +25,10 @@ import numpy as np
 from rockblast.errors import InputError
 from rockblast.io.csv import write_history_csv
 from rockblast.io.hdf5 import NODE_FIELDS
+from rockblast.io.labels import AXES, VOIGT
 from rockblast.io.results import Record, RunResults
 
 FORMATS = ("vtu", "vtkhdf", "csv")
-VOIGT = ("xx", "yy", "zz", "xy", "yz", "zx")
-AXES = ("x", "y", "z")
 VTK_VERTEX = 1
 _CELL = {4: "quad", 8: "hexahedron"}
 

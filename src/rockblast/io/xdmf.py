@@ -22,8 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from rockblast.io.hdf5 import SnapshotInfo
-
-VOIGT = ("xx", "yy", "zz", "xy", "yz", "zx")
+from rockblast.io.labels import VOIGT
 
 
 def _number_type(dtype: str) -> tuple[str, str]:

@@ -23,7 +23,6 @@ import numpy as np
 from numba import njit
 
 VOIGT_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0))
-VOIGT_LABELS = ("xx", "yy", "zz", "xy", "yz", "zx")
 
 
 @njit(cache=True, inline="always", error_model="numpy")

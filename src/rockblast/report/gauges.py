@@ -24,12 +24,12 @@ import numpy as np
 
 from rockblast.empirical.vibration import DELAY_WINDOW_S, fit_usbm, scaled_distance
 from rockblast.io.csv import read_history_csv
+from rockblast.io.labels import VOIGT
 from rockblast.report.canvas import _save, new_figure
 
 #: The usual Holmberg–Persson constants, PPV = K Q^α R^−β (mm/s, kg, m), for comparison
 #: when the site's own are not given (Holmberg & Persson 1979; not site constants).
 GENERIC_HP = {"k": 700.0, "alpha": 0.7, "beta": 1.5}
-VOIGT = ("xx", "yy", "zz", "xy", "yz", "zx")
 MAX_DRAWN = 12
 #: Displacement over the record beyond which a gauge is in moving rock (not fitted).
 MOVED_M = 0.05  # gauges drawn in the history figure (evenly chosen beyond this)

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from rockblast.errors import InputError
+from rockblast.io.labels import AXES, VOIGT
 
 UNITS = {
     "x": "m",
@@ -30,8 +31,6 @@ UNITS = {
     "material": "",
     "id": "",
 }
-VOIGT = ("xx", "yy", "zz", "xy", "yz", "zx")
-AXES = ("x", "y", "z")
 
 
 class Sample:
