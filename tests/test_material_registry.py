@@ -124,7 +124,10 @@ def test_toy_model_needs_only_its_module(toy, tmp_path, monkeypatch):
     )
     assert np.all(np.isnan(S))  # an id the generated module does not know
 
-    # the package registry, the material table and the library take it with no edit
+    # unregistered, the material table refuses it at set-up; registered (as the package
+    # registry does for every listed module), the table and the library take it with no edit
+    with pytest.raises(InputError, match="not a registered strength model"):
+        MaterialTable([SolverMaterial("t", LinearEOS(2e3, 10e9), toy.ToyPlastic(1e9, 5e6))])
     monkeypatch.setitem(registry.UNITS["strength"], toy.NAME, toy.UNIT)
     monkeypatch.setitem(registry.STRENGTH_MODELS, toy.NAME, toy.ToyPlastic)
     table = MaterialTable([SolverMaterial("t", LinearEOS(2e3, 10e9), toy.ToyPlastic(1e9, 5e6))])

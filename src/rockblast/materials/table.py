@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from rockblast.errors import InputError
 from rockblast.materials.eos.jwl import ID as EOS_JWL
 from rockblast.materials.layout import (
     EOS_NONE,
@@ -29,7 +30,7 @@ from rockblast.materials.layout import (
     STRENGTH_NONE,
 )
 from rockblast.materials.material import flat_row
-from rockblast.materials.registry import unit_of
+from rockblast.materials.registry import load_models
 
 ALPHA, BETA, AS_EPS, P_MIN, SHEAR, BURN_BETA, BURN_D, BURN_1MVCJ, RHO0, ADAPT_H = range(10)
 N_PROPS = 10
@@ -62,6 +63,21 @@ def _shear(strength) -> float:
         if g is not None:
             return float(g)
     return 0.0
+
+
+def _unit(kind: str, model, material: str):
+    """The registered unit of ``model`` (None: no model); an unregistered model is refused
+    here, at set-up, rather than poisoning the run with NaN in the compiled dispatcher."""
+    if model is None:
+        return None
+    unit = load_models()[kind].get(getattr(model, "MODEL", None))
+    if unit is None or not isinstance(model, unit.params):
+        raise InputError(
+            f"{kind}.model",
+            getattr(model, "MODEL", type(model).__name__),
+            f"material {material!r}: not a registered {kind} model (registry.MODEL_MODULES)",
+        )
+    return unit
 
 
 class MaterialTable:
@@ -101,8 +117,9 @@ class MaterialTable:
         self.failure_id[i], self.failure_par[i] = flat_row(
             spec.failure, N_FAILURE_PAR, FAILURE_NONE
         )
-        s_unit = unit_of("strength", int(self.strength_id[i]))
-        e_unit = unit_of("eos", int(self.eos_id[i]))
+        s_unit = _unit("strength", spec.strength, spec.name)
+        e_unit = _unit("eos", spec.eos, spec.name)
+        _unit("failure", spec.failure, spec.name)
         self.nsv = max(self.nsv, len(s_unit.state) if s_unit else 0)
         solid = spec.strength is not None
         pr = self.props[i]
