@@ -38,7 +38,8 @@ SIGNATURES = {
     "strength": "(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage) -> (w, Δε_p, D)",
     "failure": "(par, S, p, rate, dt, damage) -> D",
 }
-# The modules that declare a UNIT, in the order the dispatchers list them.
+# The modules that declare a UNIT: registering a model is one line here (the generated
+# dispatchers list the models by id, whatever the order here).
 MODEL_MODULES = (
     "rockblast.materials.eos.linear",
     "rockblast.materials.eos.polynomial",
@@ -127,7 +128,7 @@ EOS_MODELS: dict[str, type] = {}
 STRENGTH_MODELS: dict[str, type] = {}
 FAILURE_MODELS: dict[str, type] = {}
 _BY_KIND = {"eos": EOS_MODELS, "strength": STRENGTH_MODELS, "failure": FAILURE_MODELS}
-_LOADED: list[bool] = []
+_loaded = False
 
 
 def register(unit: ModelUnit, units: dict | None = None) -> ModelUnit:
@@ -151,12 +152,13 @@ def load_models(modules=MODEL_MODULES, units: dict | None = None) -> dict:
 
     Called lazily (by the library, the material table, the twins, the generator): the
     model modules import this one, so it cannot import them when it is first loaded."""
-    if units is None and modules is MODEL_MODULES and _LOADED:
+    global _loaded
+    package = units is None and modules is MODEL_MODULES
+    if package and _loaded:
         return UNITS
     for mod in modules:
         register(importlib.import_module(mod).UNIT, units)
-    if units is None and modules is MODEL_MODULES:
-        _LOADED.append(True)
+    _loaded = _loaded or package
     return UNITS if units is None else units
 
 

@@ -45,7 +45,7 @@ def dp_plane_strain(phi_deg: float, c: float) -> tuple[float, float]:
     return t / d, 3.0 * c / d
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """Elastic trial, then the radial return to √J2 = (1 − D)k + 3αp at the EOS p."""
     G = rotate_and_predict(par, S, rate, spin, dt, damage)

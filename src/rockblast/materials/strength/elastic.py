@@ -30,7 +30,9 @@ def rotate_and_predict(par, S, rate, spin, dt, damage):
     return G
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+# The models' updates are compiled once and called by the dispatcher, not inlined: inlined,
+# each copied the rotation and trial into every solver kernel (~15 % more compile time).
+@njit(cache=True, error_model="numpy")
 def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """S ← S + (ΩS − SΩ)dt + 2G(1 − D) dev(D)dt; nothing dissipated."""
     rotate_and_predict(par, S, rate, spin, dt, damage)

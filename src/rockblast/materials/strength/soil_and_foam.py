@@ -32,7 +32,7 @@ NAME = "soil_and_foam"
 SF_G, SF_K_UNLOAD, SF_A0, SF_A1, SF_A2, SF_P_CUT = range(6)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """Elastic trial, then the radial return to (1 − D)√(a0 + a1 p + a2 p²) (0 below
     p_cut or where the quadratic is ≤ 0)."""

@@ -24,7 +24,7 @@ ID = 2
 NAME = "von_mises"
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def update_nb(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rho, e, damage):
     """Elastic trial, then the exact radial return; (w_dis J/kg, Δε_p, D)."""
     keep = 1.0 - damage
