@@ -26,22 +26,20 @@ cavity of kalatongke_ore showed 19 % of the input work as created heat
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from rockblast.materials.eos.compiled import eos_pressure_sound, eos_pressure_sound_numpy
-from rockblast.materials.layout import STRENGTH_JH2, STRENGTH_RHT
 from rockblast.materials.programmed_burn import burn_fraction, burn_fraction_numpy
 from rockblast.materials.strength.compiled import (
     failure_update,
     failure_update_numpy,
     strength_update,
     strength_update_numpy,
+    tension_limited,
+    tension_limited_numpy,
 )
-from rockblast.materials.strength.jh2 import jh2_tensile_pressure_limit
-from rockblast.materials.strength.rht import tensile_pressure_limit, tensile_pressure_limit_np
+from rockblast.materials.tensors import equivalent_rate
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -74,35 +72,6 @@ def point_pressure(
     if p < 0.0:
         p *= 1.0 - damage
     return max(p, p_min), c, f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def equivalent_rate(rate):
-    """ε̇_eq = √(⅔ D:D) of a Voigt tensor row (tensor shear components)."""
-    return math.sqrt(
-        2.0
-        / 3.0
-        * (
-            rate[0] ** 2
-            + rate[1] ** 2
-            + rate[2] ** 2
-            + 2.0 * (rate[3] ** 2 + rate[4] ** 2 + rate[5] ** 2)
-        )
-    )
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def tension_limited(p, str_id, str_par, damage, eqr):
-    """p held at the damage model's own tensile pressure limit (RHT: p_t*·fc, Riedel et al.
-    1999; JH-2: −T(1 − D), Johnson & Holmquist 1994); other models and p ≥ 0 unchanged
-    (both limits are ≤ 0, and they cost a rate factor and a fixed point per point)."""
-    if p >= 0.0:
-        return p
-    if str_id == STRENGTH_RHT:
-        return max(p, tensile_pressure_limit(str_par, damage, eqr))
-    if str_id == STRENGTH_JH2:
-        return max(p, jh2_tensile_pressure_limit(str_par, damage))
-    return p
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -175,7 +144,8 @@ def material_point_update(
     # The predictor takes the damage model's tensile limit as pⁿ⁺¹ does: the pressure work
     # ½(pⁿ + p*) tr D is then that of the pressures the forces act with (the EOS alone
     # goes on to a far larger tension, ~K tr ε, and booked it as phantom heat).
-    ps = tension_limited(ps, str_id, str_par, dmg, eqr)
+    if ps < 0.0:
+        ps = tension_limited(str_id, str_par, dmg, eqr, ps)
     e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure(
         eos_id,
@@ -193,7 +163,12 @@ def material_point_update(
         burn_1mvcj,
         rho0,
     )
-    return e_new, tension_limited(pn, str_id, str_par, dmg, eqr), cn, f, dmg, dep, w
+    # Damage models own their tensile pressure limit (RHT: p_t*·fc, JH-2: −T(1−D));
+    # the limits are ≤ 0, so only tension needs them (they cost a rate factor and
+    # a fixed point per point).
+    if pn < 0.0:
+        pn = tension_limited(str_id, str_par, dmg, eqr, pn)
+    return e_new, pn, cn, f, dmg, dep, w
 
 
 # ---------------------------------------------------------------------- NumPy twins
@@ -274,15 +249,13 @@ def material_point_update_numpy(
     args = (t_new, t_light, dx0, burn, dmg, p_min, burn_beta, burn_d, burn_1mvcj, rho0)
 
     def limited(pr):
-        if pr < 0.0 and str_id == STRENGTH_RHT:
-            return max(pr, float(tensile_pressure_limit_np(str_par, dmg, eqr)))
-        if pr < 0.0 and str_id == STRENGTH_JH2:
-            return max(pr, float(jh2_tensile_pressure_limit(str_par, dmg)))
-        return pr
+        return tension_limited_numpy(str_id, str_par, dmg, eqr, pr) if pr < 0.0 else pr
 
     ps = limited(
         point_pressure_numpy(eos_id, eos_par, rho_new, e_dev - dt * p * trd / rho_mid, *args)[0]
     )
     e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure_numpy(eos_id, eos_par, rho_new, e_new, *args)
-    return S_new, e_new, limited(pn), cn, f, dmg, dep, w
+    if pn < 0.0:
+        pn = tension_limited_numpy(str_id, str_par, dmg, eqr, pn)
+    return S_new, e_new, pn, cn, f, dmg, dep, w
