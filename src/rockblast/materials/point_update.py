@@ -14,29 +14,32 @@ solver's artificial viscosity), :func:`material_point_update` does, in order:
    by (1 − D) and floored at p_min; then the damage model's own tensile limit
    (RHT: p_t*·fc, Riedel et al. 1999; JH-2: −T(1 − D), Johnson & Holmquist 1994).
 
-Where damage grew during the step, the old tensile pressure is first scaled by
-(1 − Dⁿ⁺¹)/(1 − Dⁿ), so that the pressure work does not use a tension the damaged
-material can no longer carry.
+Energy consistency: S½ and p½ are the means of exactly the stresses the forces act with
+at tⁿ and tⁿ⁺¹ (pⁿ as stored, p* limited like pⁿ⁺¹), so that Σ m Δe equals the work of
+the leapfrog's forces and the total energy is conserved (the SPH identity Σ_a m_a
+σ_a:D_a/ρ_a = −Σ_a m_a a_a·v_a, e.g. Monaghan 2005, Rep. Prog. Phys. 68:1703). Before,
+the predictor p* skipped the tensile limit: where RHT held p at p_t*·fc (a few MPa) the
+energy booked ½(pⁿ + p_EOS) with p_EOS ~ K tr ε (tens of MPa), and a pulse-loaded
+cavity of kalatongke_ore showed 19 % of the input work as created heat
+(tests/test_energy_conservation_rht.py).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from numba import njit
 
 from rockblast.materials.eos.compiled import eos_pressure_sound, eos_pressure_sound_numpy
-from rockblast.materials.layout import STRENGTH_JH2, STRENGTH_RHT
 from rockblast.materials.programmed_burn import burn_fraction, burn_fraction_numpy
 from rockblast.materials.strength.compiled import (
     failure_update,
     failure_update_numpy,
     strength_update,
     strength_update_numpy,
+    tension_limited,
+    tension_limited_numpy,
 )
-from rockblast.materials.strength.jh2 import jh2_tensile_pressure_limit
-from rockblast.materials.strength.rht import tensile_pressure_limit, tensile_pressure_limit_np
+from rockblast.materials.tensors import equivalent_rate
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -69,21 +72,6 @@ def point_pressure(
     if p < 0.0:
         p *= 1.0 - damage
     return max(p, p_min), c, f
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def equivalent_rate(rate):
-    """ε̇_eq = √(⅔ D:D) of a Voigt tensor row (tensor shear components)."""
-    return math.sqrt(
-        2.0
-        / 3.0
-        * (
-            rate[0] ** 2
-            + rate[1] ** 2
-            + rate[2] ** 2
-            + 2.0 * (rate[3] ** 2 + rate[4] ** 2 + rate[5] ** 2)
-        )
-    )
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -137,14 +125,11 @@ def material_point_update(
     for i in range(3, 6):
         dev += (S0[i] + S[i]) * rate[i]
     e_dev = e + dt * (dev / rho_mid + heat)
-    p_old = p
-    if damage < 1.0 and dmg > damage and p_old < 0.0:
-        p_old *= (1.0 - dmg) / (1.0 - damage)
     ps, _c, _f = point_pressure(
         eos_id,
         eos_par,
         rho_new,
-        e_dev - dt * p_old * trd / rho_mid,
+        e_dev - dt * p * trd / rho_mid,
         t_new,
         t_light,
         dx0,
@@ -156,7 +141,12 @@ def material_point_update(
         burn_1mvcj,
         rho0,
     )
-    e_new = e_dev - dt * 0.5 * (p_old + ps) * trd / rho_mid
+    # The predictor takes the damage model's tensile limit as pⁿ⁺¹ does: the pressure work
+    # ½(pⁿ + p*) tr D is then that of the pressures the forces act with (the EOS alone
+    # goes on to a far larger tension, ~K tr ε, and booked it as phantom heat).
+    if ps < 0.0:
+        ps = tension_limited(str_id, str_par, dmg, eqr, ps)
+    e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure(
         eos_id,
         eos_par,
@@ -174,13 +164,10 @@ def material_point_update(
         rho0,
     )
     # Damage models own their tensile pressure limit (RHT: p_t*·fc, JH-2: −T(1−D));
-    # both limits are ≤ 0, so only tension needs them (they cost a rate factor and
+    # the limits are ≤ 0, so only tension needs them (they cost a rate factor and
     # a fixed point per point).
     if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, tensile_pressure_limit(str_par, dmg, eqr))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, jh2_tensile_pressure_limit(str_par, dmg))
+        pn = tension_limited(str_id, str_par, dmg, eqr, pn)
     return e_new, pn, cn, f, dmg, dep, w
 
 
@@ -259,18 +246,16 @@ def material_point_update_numpy(
     weight = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0])
     dev = float(np.sum(weight * (S_old + S_new) * rate))
     e_dev = e + dt * (dev / rho_mid + heat)
-    p_old = p
-    if damage < 1.0 and dmg > damage and p_old < 0.0:
-        p_old *= (1.0 - dmg) / (1.0 - damage)
     args = (t_new, t_light, dx0, burn, dmg, p_min, burn_beta, burn_d, burn_1mvcj, rho0)
-    ps = point_pressure_numpy(eos_id, eos_par, rho_new, e_dev - dt * p_old * trd / rho_mid, *args)[
-        0
-    ]
-    e_new = e_dev - dt * 0.5 * (p_old + ps) * trd / rho_mid
+
+    def limited(pr):
+        return tension_limited_numpy(str_id, str_par, dmg, eqr, pr) if pr < 0.0 else pr
+
+    ps = limited(
+        point_pressure_numpy(eos_id, eos_par, rho_new, e_dev - dt * p * trd / rho_mid, *args)[0]
+    )
+    e_new = e_dev - dt * 0.5 * (p + ps) * trd / rho_mid
     pn, cn, f = point_pressure_numpy(eos_id, eos_par, rho_new, e_new, *args)
     if pn < 0.0:
-        if str_id == STRENGTH_RHT:
-            pn = max(pn, float(tensile_pressure_limit_np(str_par, dmg, eqr)))
-        elif str_id == STRENGTH_JH2:
-            pn = max(pn, float(jh2_tensile_pressure_limit(str_par, dmg)))
+        pn = tension_limited_numpy(str_id, str_par, dmg, eqr, pn)
     return S_new, e_new, pn, cn, f, dmg, dep, w

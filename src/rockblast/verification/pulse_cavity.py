@@ -46,6 +46,11 @@ Numerics, measured (validation/attenuation_pulse.py):
   (:func:`clear_of_wall`); beyond, dx = a/4 reads ~15–20 % above Lamé at every radius
   (a/6: 2–9 %, a/8: ±10 %), which shifts P, not α.
 
+* An RHT rock loaded far above its tensile strength (kalatongke_ore at Pm = 50 MPa) does
+  not follow Lamé: bands at the tensile pressure limit split it into wedges and the rings
+  read 4–6 × Lamé, 1.1–1.4 × the cracked zone's P a/r (:func:`cracked_zone_radial`;
+  docs/rht.md).
+
 Outer boundary in the quasi-static regime: dashpots have no static stiffness; their
 traction ρ c_p v follows the edge velocity, i.e. dP/dt. With Cui's ratio ΔT c_p/L ≈ 9
 (ΔT = 10 ms, L = 5 m) that is nearly enough: the outer rings (0.6–0.9L) peak a little
@@ -107,6 +112,15 @@ def thick_cylinder_radial(r, a, R, pressure):
     return -np.asarray(pressure, float) * a**2 / (R**2 - a**2) * (R**2 / r**2 - 1.0)
 
 
+def cracked_zone_radial(r, a, pressure):
+    """Radial stress (tension positive) in a radially cracked zone around a hole under
+    internal pressure P: the wedges between the cracks carry no hoop stress (σ_θ = 0), so
+    equilibrium d(r σ_r)/dr = σ_θ gives σ_r = −P a/r (Kutter & Fairhurst 1971, Int. J.
+    Rock Mech. Min. Sci. 8:181). The reference for a rock whose tensile strength is far
+    below the Lamé hoop stress P(a/r)² out to the rings: it decays as 1/r, not 1/r²."""
+    return -pressure * a / np.asarray(r, float)
+
+
 def circular_cavity_wall(x, dx, cavity) -> BoreholeWall:
     """Wall faces of the cavity r < a on a cell-centred lattice of spacing dx starting at
     the origin: every face shared by a cavity cell and a rock cell, normal from the cavity
@@ -161,14 +175,15 @@ def pulse_cavity(
     rho: float = CUI_RHO,
     peak: float = ELASTIC_PEAK,
     period: float = CUI_PERIOD,
-    rock: str | None = None,
+    rock=None,
     rings=None,
     t_end: float | None = None,
     artificial_stress: bool = False,
 ) -> Case:
     """The pulse-loaded cavity (module docstring). ``dx`` defaults to a/4; ``extent`` is
     the quarter model's side L (m); ``peak`` Pm (Pa) and ``period`` ΔT (s) of the
-    half-cosine pulse; ``rock`` a library material name (default: linear elastic E, ν, ρ);
+    half-cosine pulse; ``rock`` a library material name or a Material with an RHT-style
+    EOS (A1 = K; default: linear elastic E, ν, ρ);
     ``rings`` radii (m) of the probe rings (default :func:`default_rings`).
 
     ``t_end`` defaults to ΔT + (r_max − a)/c_p: the load is over and its last signal has
@@ -187,11 +202,11 @@ def pulse_cavity(
         mats = [elastic_material(E, nu, rho, "rock")]
         name = "elastic"
     else:
-        mat = get_material(rock)
+        mat = get_material(rock) if isinstance(rock, str) else rock
         el = rock_elastic_constants(mat)
         E, nu, rho = el["E"], el["nu"], el["rho"]
         mats = [mat]
-        name = rock
+        name = mat.name
     nsv = MaterialTable(mats).nsv
     st = make_state(x, dx, rho, nsv=nsv)
     viscous_outer_edges(st, extent, dx)
