@@ -4,15 +4,17 @@ The packing: ``n`` discs, radii uniform in [r_min, r_max] from ``seed``, placed 
 a square box at area fraction 0.8, overlaps removed geometrically (rockblast.dem.separate),
 then settled under gravity for ``--settle`` steps by rockblast and put at rest (more than
 2,000 discs: copies of a 2,000-disc packing side by side, :func:`packing`): a dense
-packing with about two contacts per disc. The timed run starts from it at rest and steps
-``steps`` times at a fixed step (1/25 of the contact time of two of the lightest discs)
-under gravity: granite-like density, k_n 5 MN/m per metre, e 0.5, μ 0.5, no rolling
-resistance, the box's bottom and side walls. Each case runs in its own interpreter so that
-its peak memory (a high-water mark) is its own; the runtime floor (interpreter, NumPy,
-Numba, the compiled loop) is measured on 20 discs stepped twice, and the growth above it
-is what the discs cost. The wall time is that of the stepping loop only (compile, load
-and set-up are reported apart); contacts are counted from the positions
-(kratos_dem.count_contacts) at ``--samples`` + 1 instants and averaged, outside the timing.
+packing with about 0.9 contacts per disc (a mean coordination of 1.8). The timed run
+starts from it at rest and steps ``steps`` times at a fixed step (1/25 of the contact
+time of two of the lightest discs) under gravity: granite-like density, k_n 5 MN/m per
+metre, e 0.5, μ 0.5, no rolling resistance, the box's bottom and side walls. Each case
+runs in its own interpreter so that its peak memory (a high-water mark) is its own; the
+runtime floor (interpreter, NumPy, Numba, the compiled loop) is measured on 20 discs
+stepped twice, and the growth above it is what the discs cost. The wall time is that of
+the stepping loop only (compile, load and set-up are reported apart); contacts are
+counted from the positions (kratos_dem.count_contacts) at the start and after each fifth
+of the steps, outside the timing, and averaged. ``--cell max`` runs rockblast with a
+search cell of twice the largest radius instead of its default (:func:`run`).
 
     python benchmarks/dem_contacts.py --n 2000,20000 --steps 500,50 --threads 2 --repeat 2
 
