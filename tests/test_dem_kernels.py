@@ -1,6 +1,7 @@
 """The DEM's Numba kernels against their NumPy twins (rockblast.dem.reference)."""
 
 import numpy as np
+import pytest
 
 from rockblast.dem import ContactParams, chain, roof
 from rockblast.dem import kernels as nb
@@ -70,3 +71,19 @@ def test_search_and_contact_forces_agree_with_the_numpy_twins():
         for got, exp in zip((f, tq, fd, td, xi, mk, en), want, strict=True):
             _agree(got, exp)
         assert en[0] > 0  # some contacts slide or roll at their limit
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_search_with_widely_spread_sizes_finds_exactly_the_brute_force_pairs(seed):
+    """Fragments from a few mm to metres: a tenth of the discs are 'big' for the cell, and
+    they must find every small and big neighbour once (no missing or doubled pair)."""
+    rng = np.random.default_rng(seed)
+    n = 600
+    r = np.exp(rng.normal(np.log(0.05), 0.8, n))
+    x = rng.uniform(0.0, 4.0, (n, 2))
+    active = (rng.uniform(size=n) > 0.05).astype(np.uint8)
+    cell = nb.cell_size(r)
+    assert np.sum(2 * r > cell) > 30
+    keys = nb.find_pairs(x, r, active, cell)
+    np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
+    assert keys.size > 500 and np.unique(keys).size == keys.size

@@ -66,8 +66,10 @@ def _push(out, m, key):
 def find_pairs(x, r, active, cell):
     """Overlapping pairs (i < j) of active discs (δ > 0), keys i·n + j sorted, by a cell
     list of cell size ``cell``: two discs no larger than ``cell``/2 that touch lie in
-    neighbouring cells, so only the 3×3 cells around such a disc are searched; a disc
-    larger than that (a few big fragments among many small ones) is tested against all."""
+    neighbouring cells, so only the 3×3 cells around such a disc are searched. A disc
+    larger than that (a few big fragments among many small ones) searches the cells its
+    reach r + cell/2 covers for the small discs, and the other big discs directly (testing
+    it against all, as before, made the search grow as N² with spread radii)."""
     n = x.shape[0]
     ix = np.floor(x[:, 0] / cell).astype(np.int64)
     iy = np.floor(x[:, 1] / cell).astype(np.int64)
@@ -75,6 +77,7 @@ def find_pairs(x, r, active, cell):
     ny = (iy.max() - iy0 + 2) if n else 1
     key = (ix - ix0) * ny + (iy - iy0)
     big = 2.0 * r > cell
+    bigs = np.nonzero(big & active)[0]
     order = np.argsort(key)
     sk = key[order]
     out = np.empty(max(16, 4 * n), np.int64)
@@ -83,13 +86,30 @@ def find_pairs(x, r, active, cell):
         if not active[i]:
             continue
         if big[i]:
-            for j in range(n):
-                if j == i or not active[j] or (big[j] and j < i):
+            for j in bigs:
+                if j <= i:
                     continue
                 dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
                 rr = r[i] + r[j]
                 if dx * dx + dy * dy < rr * rr:
-                    out, m = _push(out, m, min(i, j) * n + max(i, j))
+                    out, m = _push(out, m, i * n + j)
+            reach = int(np.ceil((r[i] + 0.5 * cell) / cell))
+            yi = iy[i] - iy0
+            for ddx in range(-reach, reach + 1):
+                for ddy in range(-reach, reach + 1):
+                    if yi + ddy < 0 or yi + ddy >= ny:  # a key outside the column aliases
+                        continue
+                    k = key[i] + ddx * ny + ddy
+                    lo = _lower(sk, k)
+                    hi = _lower(sk, k + 1)
+                    for s in range(lo, hi):
+                        j = order[s]
+                        if big[j] or not active[j]:
+                            continue
+                        dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
+                        rr = r[i] + r[j]
+                        if dx * dx + dy * dy < rr * rr:
+                            out, m = _push(out, m, min(i, j) * n + max(i, j))
             continue
         for ddx in range(-1, 2):
             for ddy in range(-1, 2):
@@ -108,9 +128,15 @@ def find_pairs(x, r, active, cell):
 
 
 def cell_size(r) -> float:
-    """Cell of the search: twice the 90th-percentile radius (the bigger discs are tested
-    against all, :func:`find_pairs`)."""
-    return 2.0 * float(np.percentile(r, 90)) * (1 + 1e-9) if len(r) else 1.0
+    """Cell of the search: twice the largest radius when the sizes are close (at most 2× the
+    90th-percentile radius: no disc is 'big', the plain 3×3 search), else twice the
+    90th-percentile radius (the bigger discs search the cells they reach and each other,
+    :func:`find_pairs`; a cell of the largest size would put hundreds of small fragments in
+    a cell). The pairs found do not depend on the cell, only the search time."""
+    if not len(r):
+        return 1.0
+    r90, rmax = float(np.percentile(r, 90)), float(np.max(r))
+    return 2.0 * (rmax if rmax <= 2.0 * r90 else r90) * (1 + 1e-9)
 
 
 @njit(cache=True)
