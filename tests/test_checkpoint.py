@@ -78,6 +78,9 @@ def assert_same_run(a_dir, b_dir, solver_a, solver_b, res_a, res_b):
 
 
 def test_resume_after_sigint_is_bit_for_bit(tmp_path):
+    # the handler the process had: Python's default in a terminal, SIG_IGN in a job that a
+    # non-interactive shell started in the background
+    before = signal.getsignal(signal.SIGINT)
     solver_a, res_a = uninterrupted(tmp_path / "a")
     b = tmp_path / "b"
     with pytest.raises(RunInterrupted) as err:
@@ -92,7 +95,7 @@ def test_resume_after_sigint_is_bit_for_bit(tmp_path):
         )
     assert isinstance(err.value, KeyboardInterrupt) and err.value.step == 37
     assert "resume" in str(err.value)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    assert signal.getsignal(signal.SIGINT) is before  # handler restored
     _, loop = read_checkpoint(b / "checkpoint.h5")
     state, _ = read_checkpoint(b / "checkpoint.h5")
     assert state["step_count"] == 37  # the step in progress was finished, then saved
@@ -276,6 +279,8 @@ def test_wall_time_checkpoints_do_not_change_the_run(tmp_path):
 
 
 def test_second_ctrl_c_stops_at_once_keeping_the_last_checkpoint(tmp_path):
+    before = signal.getsignal(signal.SIGINT)
+
     class Twice(GravityToy):
         def step(self, dt):
             super().step(dt)
@@ -287,7 +292,7 @@ def test_second_ctrl_c_stops_at_once_keeping_the_last_checkpoint(tmp_path):
         run(Twice(), END, DT_OUT, tmp_path, progress=False, checkpoint_every_steps=5)
     assert not isinstance(err.value, RunInterrupted)
     assert read_checkpoint(tmp_path / "checkpoint.h5")[0]["step_count"] == 10
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_resume_can_extend_a_finished_run(tmp_path):
