@@ -82,8 +82,11 @@ def _rows(st, ids) -> np.ndarray:
 
 
 def _heating(st, rate, ghosts: bool) -> float:
-    """Σ m ė over the free particles (a ghost's mass is its FEM's)."""
-    return float(np.dot(_free_mass(st) if ghosts else st.mass, rate))
+    """Σ m ė over the free particles (a ghost's mass is its FEM's). A plain sum, not
+    np.dot: BLAS's threaded dot, called every step between Numba's parallel passes,
+    fought them for the cores and took 4 ms a call on 16,000 particles (19 % of the El
+    Aljibe quick run) where the sum takes 0.01 ms."""
+    return float(np.sum((_free_mass(st) if ghosts else st.mass) * rate))
 
 
 def load_force(load, st, time: float, inv=None) -> tuple[np.ndarray, np.ndarray]:
