@@ -100,10 +100,13 @@ class PenaltyContact:
         inv[st.id] = np.arange(st.n)
         return inv[self.ids]
 
-    def _closest(self, x: np.ndarray, reach: float):
+    def _closest(self, x: np.ndarray, r_max: float):
         """For each point: (face index, weights, closest point, outward unit normal), face
-        −1 where no contact face lies within ``reach`` of its centroid."""
+        −1 where no contact face centroid lies within a face size + 2 ``r_max`` of it."""
         fx = self.fem.x
+        area = face_area_vectors(fx, self.faces)
+        size = np.linalg.norm(area, axis=1).max() ** (1.0 / (x.shape[1] - 1))
+        reach = size + 2.0 * r_max
         cent = fx[self.faces].mean(axis=1)
         k = min(4, self.faces.shape[0])
         dist, cand = cKDTree(cent).query(x, k=k, distance_upper_bound=reach)
@@ -118,14 +121,13 @@ class PenaltyContact:
                 continue
             f = cand[ok, j]
             wj, dj = face_projection(fx[self.faces[f]], x[ok])
-            sel = np.flatnonzero(ok)[dj < best[ok]]
             better = dj < best[ok]
+            sel = np.flatnonzero(ok)[better]
             best[sel], face[sel], w[sel] = dj[better], f[better], wj[better]
         hit = face >= 0
-        nodes = self.faces[np.where(hit, face, 0)]
-        q = np.einsum("nk,nkd->nd", w, fx[nodes])
-        area = face_area_vectors(fx, nodes)
-        n = area / np.linalg.norm(area, axis=1)[:, None]
+        k_face = np.where(hit, face, 0)
+        q = np.einsum("nk,nkd->nd", w, fx[self.faces[k_face]])
+        n = area[k_face] / np.linalg.norm(area[k_face], axis=1)[:, None]
         return face, w, q, n
 
     # ------------------------------------------------------------ coupling protocol
@@ -143,8 +145,7 @@ class PenaltyContact:
         x, m = st.x[rows], st.mass[rows]
         dx = (m / st.rho[rows]) ** (1.0 / x.shape[1])
         r = 0.5 * dx
-        size = np.linalg.norm(face_area_vectors(fem.x, self.faces), axis=1).max()
-        face, w, q, n = self._closest(x, size ** (1.0 / (x.shape[1] - 1)) + 2.0 * r.max())
+        face, w, q, n = self._closest(x, float(r.max()))
         g = np.einsum("nd,nd->n", x - q, n) - r
         touch = (face >= 0) & (g < 0.0)
         self.u_t[~touch] = 0.0
