@@ -9,6 +9,7 @@ from rockblast.fem import kernels as K
 from rockblast.fem.hexa import (
     hex_forces,
     hex_forces_numpy,
+    hex_geometry,
     hex_kinematics,
     hex_kinematics_numpy,
 )
@@ -76,19 +77,12 @@ def test_kinematics_match_twin(kind, axi):
     m = _mesh(kind)
     v = RNG.normal(size=m.x.shape)
     ne = m.nelem
-    nen = m.conn.shape[1]
-    out = [
-        np.zeros((ne, 6)),
-        np.zeros((ne, 3)),
-        np.zeros(ne),
-        np.zeros(ne),
-        np.zeros(ne),
-        np.zeros((ne, nen, m.dim)),
-    ]
+    out = [np.zeros((ne, 6)), np.zeros((ne, 3)), np.zeros(ne), np.zeros(ne), np.zeros(ne)]
     kern = quad_kinematics if kind == "quad" else hex_kinematics
     twin = quad_kinematics_numpy if kind == "quad" else hex_kinematics_numpy
     kern(m.x + 0.1, v, m.conn, 1e-3, *out, n_chunks(ne), axi)
-    for a, b in zip(out, twin(m.x + 0.1, v, m.conn, 1e-3, axi), strict=True):
+    # the twin's last output (b at xⁿ⁺¹) is the force pass's business
+    for a, b in zip(out, twin(m.x + 0.1, v, m.conn, 1e-3, axi)[:5], strict=True):
         close(a, b)
 
 
@@ -108,7 +102,7 @@ def test_forces_match_twin(kind, axi, mode):
     nmode = 1 if d == 2 else 4
     q0 = RNG.normal(size=(ne, d, nmode)) * 1e3
     e0 = RNG.uniform(size=ne)
-    q1, e1, fe = q0.copy(), e0.copy(), np.zeros((ne, nen, d))
+    q1, e1, fe, bb = q0.copy(), e0.copy(), np.zeros((ne, nen, d)), np.zeros(ne)
     kern = quad_forces if kind == "quad" else hex_forces
     twin = quad_forces_numpy if kind == "quad" else hex_forces_numpy
     kern(
@@ -117,7 +111,6 @@ def test_forces_match_twin(kind, axi, mode):
         m.conn,
         sig,
         vol,
-        bmat,
         rho,
         cp,
         alive,
@@ -127,9 +120,12 @@ def test_forces_match_twin(kind, axi, mode):
         q1,
         e1,
         fe,
+        bb,
         n_chunks(ne),
         axi,
     )
+    # b at xⁿ⁺¹, recomputed by the compiled pass, against the kinematics twin's
+    close(bb[alive], np.einsum("eai,eai->e", bmat, bmat)[alive])
     fe_t, q_t, e_t = twin(
         m.x, v, m.conn, sig, vol, bmat, rho, cp, alive, mode, 0.07, 1e-4, q0, e0, axi
     )
@@ -143,8 +139,10 @@ def test_gather_stable_dt_bulk_viscosity_match_twins(kind):
     m = _mesh(kind)
     ne, nen, d = m.nelem, m.conn.shape[1], m.dim
     fe = RNG.normal(size=(ne, nen, d))
-    order = np.argsort(m.conn.ravel(), kind="stable")
-    ptr = np.concatenate([[0], np.cumsum(np.bincount(m.conn.ravel(), minlength=m.nnode))])
+    ptr, order = K.node_slots_numpy(m.conn)
+    got = np.empty(m.conn.size, np.int32)
+    K.node_slots(m.conn, ptr, got)
+    np.testing.assert_array_equal(got, order)
     force = np.zeros((m.nnode, d))
     K.gather(fe.reshape(-1, d), ptr, order, force)
     close(force, K.gather_numpy(fe, m.conn, m.nnode))
@@ -153,7 +151,8 @@ def test_gather_stable_dt_bulk_viscosity_match_twins(kind):
     cp, c = 3000 + RNG.uniform(size=ne) * 500, 2000 + RNG.uniform(size=ne) * 500
     alive = np.ones(ne, bool)
     alive[::3] = False
-    got = K.stable_dt(d, bmat, rate, cp, c, alive, 1.5, 0.06, n_chunks(ne))
+    bb = np.einsum("eai,eai->e", bmat, bmat)
+    got = K.stable_dt(d, bb, rate, cp, c, alive, 1.5, 0.06, n_chunks(ne))
     assert got == pytest.approx(
         K.stable_dt_numpy(d, bmat, rate, cp, c, alive, 1.5, 0.06), rel=1e-13
     )
@@ -163,24 +162,15 @@ def test_gather_stable_dt_bulk_viscosity_match_twins(kind):
 
 
 def test_hex_closed_form_gradients_are_the_volume_derivative():
-    """FB's closed form b = ∂V/∂x/V against a finite difference of the exact volume."""
+    """FB's closed form b = ∂V/∂x/V (the compiled geometry the force pass calls) against a
+    finite difference of the exact volume, and against the twin."""
     m = _mesh("hex")
     rate, _s, vol, _vm, _lm, bmat = hex_kinematics_numpy(m.x, np.zeros_like(m.x), m.conn, 0.0)
     got = np.zeros((m.nelem, 8, 3))
-    hex_kinematics(
-        m.x,
-        np.zeros_like(m.x),
-        m.conn,
-        0.0,
-        np.zeros((m.nelem, 6)),
-        np.zeros((m.nelem, 3)),
-        np.zeros(m.nelem),
-        np.zeros(m.nelem),
-        np.zeros(m.nelem),
-        got,
-        4,
-        False,
-    )
+    for el in range(m.nelem):
+        assert hex_geometry(np.ascontiguousarray(m.x[m.conn[el]]), got[el]) == pytest.approx(
+            vol[el], rel=1e-13
+        )
     e, a, i, h = 5, 3, 2, 1e-6
     xp, xm = m.x.copy(), m.x.copy()
     xp[m.conn[e, a], i] += h

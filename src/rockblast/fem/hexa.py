@@ -86,9 +86,11 @@ def hex_geometry(xe, b):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def hex_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, bmat, nch, axi):
+def hex_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, nch, axi):
     """D, Ω from v½ at the mid-step geometry; volumes at mid-step and xⁿ⁺¹, the length
-    V^⅓ at mid-step; b at xⁿ⁺¹ (``axi`` unused: the signature of quad_kinematics)."""
+    V^⅓ at mid-step (``axi`` unused: the signature of quad_kinematics). b at xⁿ⁺¹ is not
+    kept: the force pass computes it again from the same positions (192 bytes an element
+    saved, quad_kinematics says why)."""
     ne = conn.shape[0]
     for k in prange(nch):
         xe = np.empty((8, 3))
@@ -118,26 +120,38 @@ def hex_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, bmat, nch
             spin[e, 0] = 0.5 * (L[0, 1] - L[1, 0])
             spin[e, 1] = 0.5 * (L[1, 2] - L[2, 1])
             spin[e, 2] = 0.5 * (L[2, 0] - L[0, 2])
-            vol_new[e] = hex_geometry(xe, bmat[e])
+            vol_new[e] = hex_geometry(xe, bm)
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def hex_forces(
-    x, v, conn, sig, vol, bmat, rho, cp, alive, hg_mode, hg_coef, dt, q_hg, e_hg, fe, nch, axi
+    x, v, conn, sig, vol, rho, cp, alive, hg_mode, hg_coef, dt, q_hg, e_hg, fe, bb_out, nch, axi
 ):
     """Element nodal forces fe (nelem, 8, 3): −V σ·b plus the FB hourglass forces;
-    q_hg (nelem, 3, 4) the hourglass generalised forces, e_hg their work."""
+    q_hg (nelem, 3, 4) the hourglass generalised forces, e_hg their work; bb_out the b:b
+    of each live element at xⁿ⁺¹ (the stable step's element length)."""
     ne = conn.shape[0]
     for k in prange(nch):
         gam = np.empty((4, 8))
         hxi = np.empty((4, 3))
+        xe = np.empty((8, 3))
+        b = np.empty((8, 3))
         lo, hi = chunk_bounds(k, nch, ne)
         for e in range(lo, hi):
             if not alive[e]:
                 fe[e] = 0.0
                 continue
             V = vol[e]
-            b = bmat[e]
+            for a in range(8):
+                n = conn[e, a]
+                for i in range(3):
+                    xe[a, i] = x[n, i]
+            hex_geometry(xe, b)
+            s2 = 0.0
+            for a in range(8):
+                for i in range(3):
+                    s2 += b[a, i] * b[a, i]
+            bb_out[e] = s2
             s = sig[e]
             for a in range(8):
                 fe[e, a, 0] = -V * (s[0] * b[a, 0] + s[3] * b[a, 1] + s[5] * b[a, 2])
@@ -208,7 +222,8 @@ def hex_geometry_numpy(xe):
 
 
 def hex_kinematics_numpy(x, v, conn, dt, axi=False):
-    """Twin of :func:`hex_kinematics`: (rate, spin, vol_new, vol_mid, lmid, bmat)."""
+    """Twin of :func:`hex_kinematics`: (rate, spin, vol_new, vol_mid, lmid, bmat), with b
+    at xⁿ⁺¹ (bmat) for :func:`hex_forces_numpy` (the compiled force pass computes it)."""
     xe, ve = x[conn], v[conn]
     vol_mid, bm = hex_geometry_numpy(xe - 0.5 * dt * ve)
     L = np.einsum("eai,eaj->eij", ve, bm)

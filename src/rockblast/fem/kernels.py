@@ -59,6 +59,20 @@ def gather(fe, node_ptr, node_slot, force):
                 force[n, k] += fe[s, k]
 
 
+@njit(cache=True)
+def node_slots(conn, node_ptr, node_slot):
+    """node_slot: the flat element-node slots e·nen + a listed node by node (CSR, rows
+    node_ptr), each node's in increasing order: a counting sort, the same as a stable
+    argsort of conn's entries without its int64 copy and buffers (set-up memory)."""
+    nen = conn.shape[1]
+    fill = node_ptr[:-1].copy()
+    for e in range(conn.shape[0]):
+        for a in range(nen):
+            n = conn[e, a]
+            node_slot[fill[n]] = e * nen + a
+            fill[n] += 1
+
+
 @njit(cache=True, inline="always")
 def bulk_viscosity(rho, length, c, trd, c0, c1):
     """q = ρ l (C0 l (tr D)² − C1 c tr D) in compression (tr D < 0), else 0 (von Neumann &
@@ -206,11 +220,12 @@ def p_wave_speed(rho, c, damage, mat, props, cp):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def stable_dt(dim, bmat, rate, cp, c, alive, c0, c1, nch):
+def stable_dt(dim, bb, rate, cp, c, alive, c0, c1, nch):
     """min over elements of l/(Q + √(Q² + c_p²)), l = 2/√(2^dim b:b) (the Flanagan–
     Belytschko bound ω² ≤ 2^dim c_p² b:b, i.e. A/diagonal for a rectangle), Q = C1 c +
-    C0 l |tr D| in compression (the bulk viscosity's share, LS-DYNA theory manual)."""
-    ne = bmat.shape[0]
+    C0 l |tr D| in compression (the bulk viscosity's share, LS-DYNA theory manual);
+    bb (nelem,) the b:b the force pass left."""
+    ne = bb.shape[0]
     best = np.full(nch, np.inf)
     scale = 2.0**dim
     for k in prange(nch):
@@ -218,11 +233,7 @@ def stable_dt(dim, bmat, rate, cp, c, alive, c0, c1, nch):
         for el in range(lo, hi):
             if not alive[el]:
                 continue
-            bb = 0.0
-            for a in range(bmat.shape[1]):
-                for i in range(bmat.shape[2]):
-                    bb += bmat[el, a, i] * bmat[el, a, i]
-            length = 2.0 / math.sqrt(scale * bb)
+            length = 2.0 / math.sqrt(scale * bb[el])
             trd = rate[el, 0] + rate[el, 1] + rate[el, 2]
             qv = 0.0
             if trd < 0.0:
@@ -262,13 +273,20 @@ def gather_numpy(fe, conn, nnode):
     return out
 
 
+def node_slots_numpy(conn):
+    """Twin of :func:`node_slots`: (node_ptr, node_slot) by a stable argsort."""
+    flat = conn.ravel()
+    ptr = np.concatenate([[0], np.cumsum(np.bincount(flat))])
+    return ptr, np.argsort(flat, kind="stable")
+
+
 def bulk_viscosity_numpy(rho, length, c, trd, c0, c1):
     """Twin of :func:`bulk_viscosity` (arrays)."""
     return np.where(trd < 0.0, rho * length * (c0 * length * trd**2 - c1 * c * trd), 0.0)
 
 
 def stable_dt_numpy(dim, bmat, rate, cp, c, alive, c0, c1):
-    """Twin of :func:`stable_dt`."""
+    """Twin of :func:`stable_dt`, from the gradients b themselves (bmat (nelem, nen, dim))."""
     length = 2.0 / np.sqrt(2.0**dim * np.einsum("eai,eai->e", bmat, bmat))
     trd = rate[:, :3].sum(axis=1)
     qv = np.where(trd < 0.0, c1 * c + c0 * length * np.abs(trd), 0.0)

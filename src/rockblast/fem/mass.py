@@ -15,13 +15,24 @@ import numpy as np
 
 from rockblast.fem.mesh import HEX_NAT, QUAD_NAT
 
+CHUNK = 8192  # elements a pass: bounds the set-up's temporaries (x[conn] is 192 B a hex)
+
 
 def lumped_mass(x: np.ndarray, conn: np.ndarray, rho0: np.ndarray, axi: bool = False) -> np.ndarray:
     """(nnode,) row-sum masses of the elements conn at the reference positions x."""
-    d = x.shape[1]
+    mass = np.zeros(x.shape[0])
+    for lo in range(0, conn.shape[0], CHUNK):
+        c = conn[lo : lo + CHUNK]
+        w = _weights(x[c], axi)
+        np.add.at(mass, c.ravel(), (rho0[lo : lo + CHUNK, None] * w).ravel())
+    return mass
+
+
+def _weights(xe: np.ndarray, axi: bool) -> np.ndarray:
+    """∫_e N_a dV (or ∫ N_a r dA) of each element (nelem, nen) with nodes xe."""
+    d = xe.shape[2]
     nat = QUAD_NAT if d == 2 else HEX_NAT
-    xe = x[conn]
-    w = np.zeros(conn.shape)
+    w = np.zeros(xe.shape[:2])
     g = 1.0 / math.sqrt(3.0)
     for q in itertools.product((-g, g), repeat=d):
         q = np.array(q)
@@ -37,6 +48,4 @@ def lumped_mass(x: np.ndarray, conn: np.ndarray, rho0: np.ndarray, axi: bool = F
         if axi:
             det = det * (xe[:, :, 0] @ N)
         w += det[:, None] * N[None, :]
-    mass = np.zeros(x.shape[0])
-    np.add.at(mass, conn.ravel(), (rho0[:, None] * w).ravel())
-    return mass
+    return w

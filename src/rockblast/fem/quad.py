@@ -65,11 +65,13 @@ def quad_geometry(xe, b):
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
-def quad_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, bmat, nch, axi):
+def quad_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, nch, axi):
     """Strain rate D and spin Ω (Voigt rows) from v½ at the mid-step geometry
-    x − ½dt·v; volume at mid-step and at xⁿ⁺¹ (area, or r_c·area per radian if axi),
-    the length √A at mid-step, and b at xⁿ⁺¹ for the force pass. Axisymmetric (x = r,
-    y = z): D_θθ = v̄_r/r_c in the zz slot, r_c and v̄_r the nodal means."""
+    x − ½dt·v; volume at mid-step and at xⁿ⁺¹ (area, or r_c·area per radian if axi) and
+    the length √A at mid-step. Axisymmetric (x = r, y = z): D_θθ = v̄_r/r_c in the zz
+    slot, r_c and v̄_r the nodal means. b at xⁿ⁺¹ is not kept: the force pass computes it
+    again from the same positions (bit for bit the same numbers), which saves 8·nen·dim
+    bytes per element for the cost of one more geometry evaluation."""
     ne = conn.shape[0]
     for k in prange(nch):
         xe = np.empty((4, 2))
@@ -110,21 +112,24 @@ def quad_kinematics(x, v, conn, dt, rate, spin, vol_new, vol_mid, lmid, bmat, nc
             spin[e, 0] = 0.5 * (l01 - l10)
             spin[e, 1] = 0.0
             spin[e, 2] = 0.0
-            an = quad_geometry(xe, bmat[e])
+            an = quad_geometry(xe, bm)
             rn = 0.25 * (xe[0, 0] + xe[1, 0] + xe[2, 0] + xe[3, 0])
             vol_new[e] = rn * an if axi else an
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def quad_forces(
-    x, v, conn, sig, vol, bmat, rho, cp, alive, hg_mode, hg_coef, dt, q_hg, e_hg, fe, nch, axi
+    x, v, conn, sig, vol, rho, cp, alive, hg_mode, hg_coef, dt, q_hg, e_hg, fe, bb_out, nch, axi
 ):
     """Element nodal forces fe (nelem, 4, 2): −V σ·b plus FB hourglass forces (module
     docstring), and if axi the hoop term −σ_θθ A/4 on each node's r component;
-    q_hg (nelem, 2, 1) the hourglass generalised forces, e_hg their work."""
+    q_hg (nelem, 2, 1) the hourglass generalised forces, e_hg their work; bb_out the
+    b:b of each live element at xⁿ⁺¹ (the stable step's element length)."""
     ne = conn.shape[0]
     for k in prange(nch):
         gam = np.empty(4)
+        xe = np.empty((4, 2))
+        b = np.empty((4, 2))
         lo, hi = chunk_bounds(k, nch, ne)
         for e in range(lo, hi):
             if not alive[e]:
@@ -134,7 +139,16 @@ def quad_forces(
                 continue
             V = vol[e]
             A = V
-            b = bmat[e]
+            for a in range(4):
+                n = conn[e, a]
+                xe[a, 0] = x[n, 0]
+                xe[a, 1] = x[n, 1]
+            quad_geometry(xe, b)
+            s2 = 0.0
+            for a in range(4):
+                s2 += b[a, 0] * b[a, 0]
+                s2 += b[a, 1] * b[a, 1]
+            bb_out[e] = s2
             s = sig[e]
             if axi:
                 A = V / (
@@ -190,7 +204,8 @@ def quad_geometry_numpy(xe):
 
 
 def quad_kinematics_numpy(x, v, conn, dt, axi=False):
-    """Twin of :func:`quad_kinematics`: (rate, spin, vol_new, vol_mid, lmid, bmat)."""
+    """Twin of :func:`quad_kinematics`: (rate, spin, vol_new, vol_mid, lmid, bmat), with b
+    at xⁿ⁺¹ (bmat) for :func:`quad_forces_numpy` (the compiled force pass computes it)."""
     xe, ve = x[conn], v[conn]
     xm = xe - 0.5 * dt * ve
     a_mid, bm = quad_geometry_numpy(xm)
@@ -211,7 +226,8 @@ def quad_kinematics_numpy(x, v, conn, dt, axi=False):
 def quad_forces_numpy(
     x, v, conn, sig, vol, bmat, rho, cp, alive, hg_mode, hg_coef, dt, q_hg, e_hg, axi=False
 ):
-    """Twin of :func:`quad_forces`: (fe, q_hg_new, e_hg_new)."""
+    """Twin of :func:`quad_forces`: (fe, q_hg_new, e_hg_new), given b at xⁿ⁺¹ (the compiled
+    pass's bb_out is Σ b²)."""
     s = np.zeros((conn.shape[0], 2, 2))
     s[:, 0, 0], s[:, 1, 1], s[:, 0, 1], s[:, 1, 0] = sig[:, 0], sig[:, 1], sig[:, 3], sig[:, 3]
     fe = -vol[:, None, None] * np.einsum("eij,eaj->eai", s, bmat)

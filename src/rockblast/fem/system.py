@@ -67,7 +67,7 @@ ELEMENT_ARRAYS = (
     "lmid",
     "rate",
     "spin",
-    "bmat",
+    "bb",
     "q_hg",
     "e_hg",
     "sig",
@@ -132,7 +132,9 @@ class FEMSystem:
         self.axi = bool(cfg.axisymmetric)
         if self.axi and (mesh.dim != 2 or mesh.x[:, 0].min() < 0.0):
             raise InputError("fem.axisymmetric", True, "needs a 2D mesh in x = r ≥ 0")
-        self.conn, self.mat, self.x0 = mesh.conn, mesh.mat, mesh.x.copy()
+        # x0: the reference positions are the mesh's own (not copied: 24 B a node; the
+        # moving positions are self.x)
+        self.conn, self.mat, self.x0 = mesh.conn, mesh.mat, mesh.x
         ne, nn, d = mesh.nelem, mesh.nnode, mesh.dim
         self.x = mesh.x.copy()
         self.v = (
@@ -157,7 +159,7 @@ class FEMSystem:
             ("sig", (6,)),
             ("rate", (6,)),
             ("spin", (3,)),
-            ("bmat", (nen, d)),
+            ("bb", ()),
             ("q_hg", (d, nmode)),
             ("e_hg", ()),
             ("cp", ()),
@@ -186,7 +188,6 @@ class FEMSystem:
             self.vol,
             self.vol_mid,
             self.lmid,
-            self.bmat,
             n_chunks(ne),
             self.axi,
         )
@@ -195,11 +196,13 @@ class FEMSystem:
         self.rho = rho0.copy()
         self.length = self.lmid.copy()
         self.mass = lumped_mass(self.x0, self.conn, rho0, self.axi)
-        order = np.argsort(self.conn.ravel(), kind="stable")
-        self._node_slot = order.astype(np.int64)
+        # slots of the element-node force table, node by node (CSR); int32 where they fit
+        # (32 B an element saved on hexes)
         self._node_ptr = np.concatenate(
             [[0], np.cumsum(np.bincount(self.conn.ravel(), minlength=nn))]
         ).astype(np.int64)
+        self._node_slot = np.empty(self.conn.size, np.int32 if self.conn.size < 2**31 else np.int64)
+        K.node_slots(self.conn, self._node_ptr, self._node_slot)
         self._g = np.zeros(d)
         if len(cfg.gravity):
             self._g[:] = cfg.gravity
@@ -289,7 +292,7 @@ class FEMSystem:
             self._dt_cache = cfg.cfl * float(
                 K.stable_dt(
                     self.dim,
-                    self.bmat,
+                    self.bb,
                     self.rate,
                     self.cp,
                     self.c,
@@ -316,7 +319,6 @@ class FEMSystem:
             self.vol,
             self.vol_mid,
             self.lmid,
-            self.bmat,
             n_chunks(self.conn.shape[0]),
             self.axi,
         )
@@ -380,7 +382,6 @@ class FEMSystem:
             self.conn,
             self.sig,
             self.vol,
-            self.bmat,
             self.rho,
             self.cp,
             self.alive,
@@ -390,22 +391,24 @@ class FEMSystem:
             self.q_hg,
             self.e_hg,
             self.fe,
+            self.bb,
             n_chunks(self.conn.shape[0]),
             self.axi,
         )
         K.gather(self.fe.reshape(-1, self.dim), self._node_ptr, self._node_slot, self.force)
-        ext = np.zeros_like(self.force)
-        if self._g.any():
-            ext += self.mass[:, None] * self._g
-        for load in self.loads:
-            load.apply(self.x, t_new, ext)
-        self.work_external += dt * float(np.sum(ext * self.v))
-        self.force += ext
+        if self.loads or self._g.any():  # no node-sized temporaries when there is none
+            ext = np.zeros_like(self.force)
+            if self._g.any():
+                ext += self.mass[:, None] * self._g
+            for load in self.loads:
+                load.apply(self.x, t_new, ext)
+            self.work_external += dt * float(np.sum(ext * self.v))
+            self.force += ext
         for dp in self.dashpots:
             dp.apply(
                 self.v, self.rho, self.c, self.damage, self.mat, self.table.props, self.force, dt
             )
-        self.acc[:] = self.force / self.mass[:, None]
+        np.divide(self.force, self.mass[:, None], out=self.acc)
 
     def kick(self, dt: float) -> None:
         K.kick(dt, self.v, self.acc, self.fixed, self.v_fixed)
