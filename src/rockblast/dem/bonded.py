@@ -249,7 +249,10 @@ class BondedDEMSystem(DEMSystem):
 
     def advance(self, nsteps: int, dt: float) -> None:
         """``nsteps`` steps in compiled calls (rockblast.dem.bond_loop; the same as
-        ``step``), one more call after each step in which bonds broke."""
+        ``step``), one more call after each step in which bonds broke; with loads, step
+        by step."""
+        if self.loads:
+            return self._step_loop(nsteps, dt)
         s, w, b = self.state, self.walls, self.bonds
         en = np.array([*self.dissipated, self.stored, self.bond_stored, self.released])
         walls = (w.a, w.b, w.corner, w.before, w.after)

@@ -47,8 +47,15 @@ class DEMSystem:
         dt_fraction: float = DT_FRACTION,
         time: float = 0.0,
         name: str = "dem",
+        loads=(),
     ):
         self.name = name
+        # external loads (rockblast.dem.expansion, .viscous, .servo): each adds forces at
+        # t_new in the force phase; their work on the discs is booked in ``load_work``
+        self.loads = list(loads)
+        self.load_work = np.zeros(len(self.loads))
+        self._load_f = [np.zeros((state.n, 2)) for _ in self.loads]
+        self._old_load_f = None
         self.state = state
         self.params = params
         self.walls = empty() if walls is None else walls
@@ -93,6 +100,7 @@ class DEMSystem:
         self._flags(self.time)
         mv = self._moving
         self._old = (s.v.copy(), s.w.copy(), self.fd, self.td)
+        self._old_load_f = self._load_f
         s.v[mv] += 0.5 * dt * self.acc[mv]
         s.w[mv] += 0.5 * dt * self.alpha[mv]
         s.x[mv] += dt * s.v[mv]
@@ -135,6 +143,7 @@ class DEMSystem:
             drag[~self._moving] = 0.0
             f += drag
             fd += drag
+            self._apply_loads(t_new, v, f)
             self._more_forces(dt, f, tq, fd, td, v, w_)
         self.dissipated[1] += en[0]
         self.stored = float(en[1])
@@ -144,6 +153,18 @@ class DEMSystem:
         self.alpha[:] = 0.0
         self.acc[free] = f[free] * self._inv_m[free, None] + self.gravity
         self.alpha[free] = tq[free] * self._inv_i[free]
+
+    def _apply_loads(self, t_new, v, f) -> None:
+        """Each load's ``apply(system, t, v, out)`` adds its forces (n, 2) to ``out``;
+        ``v`` the velocities the contacts see (before local damping, which then acts on
+        the whole unbalanced force, PFC's way)."""
+        self._load_f = []
+        for load in self.loads:
+            out = np.zeros((self.state.n, 2))
+            load.apply(self, t_new, v, out)
+            out[~self._moving] = 0.0
+            f += out
+            self._load_f.append(out)
 
     def _more_forces(self, dt, f, tq, fd, td, v, w) -> None:
         """Hook for forces beyond contacts and drag (rockblast.dem.bonded adds bonds and
@@ -159,6 +180,9 @@ class DEMSystem:
                 (td0 + self.td)[mv] * (w0 + s.w)[mv]
             )
             self.dissipated[0] -= 0.25 * dt * work
+            # the loads' work booked with the leapfrog's product, as the dashpots'
+            for k, (f0, f1) in enumerate(zip(self._old_load_f, self._load_f, strict=True)):
+                self.load_work[k] += 0.25 * dt * np.sum((f0 + f1)[mv] * (v0 + s.v)[mv])
         self.time += dt
         self.step_count += 1
 
@@ -170,7 +194,10 @@ class DEMSystem:
         self.kick(dt)
 
     def advance(self, nsteps: int, dt: float) -> None:
-        """``nsteps`` steps in one compiled call (rockblast.dem.loop; same as ``step``)."""
+        """``nsteps`` steps in one compiled call (rockblast.dem.loop; same as ``step``);
+        with loads, step by step (the compiled loop knows no loads)."""
+        if self.loads:
+            return self._step_loop(nsteps, dt)
         s, w = self.state, self.walls
         en = np.array([self.dissipated[0], self.dissipated[1], self.stored])
         hist = (self.pairs, self.pair_xi, self.pair_mk, self.wall_keys, self.wall_xi, self.wall_mk)
@@ -186,6 +213,10 @@ class DEMSystem:
         self.step_count += int(nsteps)
         self._dt = float(dt)
         self._flags(self.time)
+
+    def _step_loop(self, nsteps: int, dt: float) -> None:
+        for _ in range(int(nsteps)):
+            self.step(dt)
 
     def check(self) -> None:
         s = self.state
@@ -214,6 +245,10 @@ class DEMSystem:
         out.update(acc=self.acc.copy(), alpha=self.alpha.copy(), dissipated=self.dissipated.copy())
         out.update(fd=self.fd.copy(), td=self.td.copy())
         out.update(time=self.time, step_count=self.step_count, stored=self.stored, dt=self._dt)
+        if self.loads:
+            out["loads"] = [load.get_state() for load in self.loads]
+            out["load_f"] = [a.copy() for a in self._load_f]
+            out["load_work"] = self.load_work.copy()
         return out
 
     def set_state(self, state: dict) -> None:
@@ -226,6 +261,11 @@ class DEMSystem:
         self.dissipated = np.array(state["dissipated"], float)
         self.time, self.step_count = float(state["time"]), int(state["step_count"])
         self.stored, self._dt = float(state["stored"]), float(state["dt"])
+        for load, ls in zip(self.loads, state.get("loads", []), strict=True):
+            load.set_state(ls)
+        if self.loads:
+            self._load_f = [np.array(a, float) for a in state["load_f"]]
+            self.load_work = np.array(state["load_work"], float)
         self._flags(self.time)
 
     # ---------------------------------------------------------------- bookkeeping
@@ -245,5 +285,7 @@ class DEMSystem:
             "damping": float(self.dissipated[0]),
             "friction": float(self.dissipated[1]),
         }
+        if self.loads:
+            out["loads"] = -float(self.load_work.sum())  # minus the work the loads did
         out["total"] = sum(out.values())
         return out
