@@ -55,11 +55,38 @@ def contact_forces(system):
 
 def average_stress(system, center, radius, thickness=1.0) -> np.ndarray:
     """σ̄ (2, 2), compression positive, in the circle (module docstring)."""
+    return average_stresses(system, [center], radius, thickness)[0]
+
+
+def average_stresses(system, centers, radius, thickness=1.0) -> np.ndarray:
+    """σ̄ (k, 2, 2) in circles of one ``radius`` at ``centers`` (k, 2), the forces
+    gathered once."""
     i, j, f, p = contact_forces(system)
-    inside = np.hypot(*(p - np.asarray(center, float)).T) < radius
-    branch = system.state.x[i[inside]] - system.state.x[j[inside]]
-    sig = np.einsum("ka,kb->ab", f[inside], branch) / (np.pi * radius**2 * thickness)
-    return 0.5 * (sig + sig.T)
+    fl = f[:, :, None] * (system.state.x[i] - system.state.x[j])[:, None, :]  # (c, 2, 2)
+    out = []
+    for c in np.asarray(centers, float).reshape(-1, 2):
+        inside = np.hypot(*(p - c).T) < radius
+        sig = fl[inside].sum(axis=0) / (np.pi * radius**2 * thickness)
+        out.append(0.5 * (sig + sig.T))
+    return np.array(out)
+
+
+def ring_stress(system, center, r_in, r_out, thickness=1.0):
+    """Ring averages (σ_r, σ_θ) of the contacts and bonds whose contact point lies at
+    r_in ≤ |p − c| < r_out: Σ (F·e)(l·e)/(A t) with e = e_r, e_θ at each contact point,
+    A = π(r_out² − r_in²) (the measuring circle's formula, each contact in its own polar
+    frame: the axisymmetric field of one hole averaged over every angle)."""
+    i, j, f, p = contact_forces(system)
+    rel = p - np.asarray(center, float)
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    ok = (dist >= r_in) & (dist < r_out)
+    er = rel[ok] / dist[ok, None]
+    et = np.column_stack([-er[:, 1], er[:, 0]])
+    fk, lk = f[ok], system.state.x[i[ok]] - system.state.x[j[ok]]
+    area = np.pi * (r_out**2 - r_in**2) * thickness
+    sr = np.sum(np.sum(fk * er, 1) * np.sum(lk * er, 1)) / area
+    st = np.sum(np.sum(fk * et, 1) * np.sum(lk * et, 1)) / area
+    return float(sr), float(st)
 
 
 def radial_hoop(sigma, center, point):
@@ -70,4 +97,4 @@ def radial_hoop(sigma, center, point):
     return float(er @ sigma @ er), float(et @ sigma @ et)
 
 
-__all__ = ["average_stress", "contact_forces", "radial_hoop"]
+__all__ = ["average_stress", "average_stresses", "contact_forces", "radial_hoop", "ring_stress"]
