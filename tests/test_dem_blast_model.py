@@ -17,7 +17,7 @@ import pytest
 
 from rockblast.dem.blast_model import Hole, attenuation, build, kirsch
 from rockblast.dem.bonded import BondParams
-from rockblast.dem.expansion import CosinePulse
+from rockblast.dem.expansion import CosinePulse, radial_force
 from rockblast.dem.measure import ring_stress
 from rockblast.dem.specimen import pack
 from rockblast.errors import InputError
@@ -37,11 +37,21 @@ def _ring_mean(fun, r1, r2, n=400):
     return float(np.trapezoid(fun(r) * r, r) / np.trapezoid(r, r))
 
 
-def run_single_hole(size, period, rings, seed=1):
-    """Build the model, record the rings' σ_r, σ_θ over 0.75 ΔT (past the peak at ΔT/2);
-    returns the model, the static ring stresses and the peaks of the σ_r increase."""
+def _pack(size, seed=1):
+    return pack(size, size, 0.025, 0.0375, 0.16, 2600.0, BondParams(**SAND), seed=seed,
+                sigma0=1e6)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def block():
+    return _pack(1.2)
+
+
+def run_single_hole(size, period, rings, sp):
+    """Build the model on the packed ``sp``, record the rings' σ_r, σ_θ over 0.75 ΔT (past
+    the peak at ΔT/2); returns the model, the static ring stresses and the peaks of the
+    σ_r increase."""
     p = BondParams(**SAND)
-    sp = pack(size, size, 0.025, 0.0375, 0.16, 2600.0, p, seed=seed, sigma0=1e6)
     c = (size / 2, size / 2)
     hole = Hole(c, A, CosinePulse(P, period))
     model = build(size, size, p, 2600.0, 0.025, 0.0375, [hole], E_MACRO, NU, specimen=sp)
@@ -69,13 +79,13 @@ def check_against_the_law(size, rings, static, peaks, tol=0.15):
         assert (1 - tol) * f_b * shock < peak < (1 + tol) * wave
 
 
-def test_single_hole_peak_radial_stress_follows_the_attenuation_law():
+def test_single_hole_peak_radial_stress_follows_the_attenuation_law(block):
     """Measured (seed 1, 394 discs): static ring mean stress 5.55, 5.60 MPa (σ0 = 5),
     σ_r 3.47, 4.69 MPa against Kirsch's 3.32, 4.32; peak σ_r increase 3.56 MPa at
     r/a = 1.3–2.2 (law: 3.59 wave α = 1.87, 3.15 shock α = 2.13) and 1.05 MPa at
     r/a = 2.2–3.2 (law 1.54, 1.20; f_b = 0.61 there)."""
     rings = [(0.18, 0.32), (0.32, 0.46)]
-    model, static, peaks = run_single_hole(1.2, 1.2e-3, rings)
+    model, static, peaks = run_single_hole(1.2, 1.2e-3, rings, block)
     assert np.allclose(model.in_situ, S0, rtol=0.02)
     assert not model.system.breaks["i"]
     check_against_the_law(1.2, rings, static, peaks)
@@ -91,8 +101,26 @@ def test_single_hole_attenuation_on_a_larger_block():
     gives the same far field (0.33 MPa; Lamé 0.73) with either hole loading, so it is the
     assembly's response (or the ring measure), not the loading: an open issue."""
     rings = [(0.18, 0.32), (0.32, 0.46), (0.46, 0.60)]
-    model, static, peaks = run_single_hole(2.4, 2.4e-3, rings)
+    model, static, peaks = run_single_hole(2.4, 2.4e-3, rings, _pack(2.4))
     check_against_the_law(2.4, rings, static, peaks)
+
+
+def test_two_holes_fire_with_their_delays(block):
+    """Two holes 0.5 m apart, the second 0.2 ms late: before its delay it puts no force on
+    the rock, after it each hole's total radial force is its own P(t − Δt)·2πa·t."""
+    p = BondParams(**SAND)
+    hist = CosinePulse(P, 0.6e-3)
+    holes = [Hole((0.35, 0.6), A, hist), Hole((0.85, 0.6), A, hist, delay=0.2e-3)]
+    model = build(1.2, 1.2, p, 2600.0, 0.025, 0.0375, holes, E_MACRO, NU, specimen=block)
+    s, k1, k2 = model.system, len(model.boundary), len(model.boundary) + 1
+    dt = s.stable_dt()
+    s.advance(int(0.15e-3 / dt), dt)
+    assert not s._load_f[k2].any() and radial_force((0.35, 0.6), s.state.x, s._load_f[k1]) > 0
+    s.advance(int(0.15e-3 / dt), dt)
+    for k, h in ((k1, model.holes[0]), (k2, model.holes[1])):
+        total = radial_force(h.center, s.state.x, s._load_f[k])
+        assert total == pytest.approx(h.target(s.time), rel=1e-9)
+    assert model.holes[1].pressure(s.time) == hist(s.time - 0.2e-3)
 
 
 def test_model_input_is_named():
