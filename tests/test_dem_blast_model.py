@@ -99,7 +99,8 @@ def test_single_hole_attenuation_on_a_larger_block():
     against the law's 3.59/3.15, 1.54/1.20, 0.86/0.62 (wave/shock): the outer ring is
     half the shock-zone law, below the band. A quasi-static run (ramp, local damping 0.7)
     gives the same far field (0.33 MPa; Lamé 0.73) with either hole loading, so it is the
-    assembly's response (or the ring measure), not the loading: an open issue."""
+    assembly's response (or the ring measure), not the loading; with 0.5 MPa in situ the
+    quasi-static far field decays as r⁻² (docs/dem.md): an open issue."""
     rings = [(0.18, 0.32), (0.32, 0.46), (0.46, 0.60)]
     model, static, peaks = run_single_hole(2.4, 2.4e-3, rings, _pack(2.4))
     check_against_the_law(2.4, rings, static, peaks)
