@@ -17,6 +17,7 @@ from rockblast.analysis import (
 )
 from rockblast.analysis.distribution import broken_rock, kuz_ram_of
 from rockblast.analysis.face import displacement_onset_time, face_response, face_speed
+from rockblast.analysis.face_fit import cluster_drag_factor, fit_cluster_track
 from rockblast.analysis.fragments import (
     EDGE_SPACINGS,
     OVERSIZE_FRACTION,
@@ -76,8 +77,31 @@ def face_results(design, case, monitors) -> list[dict]:
                 "end_time_ms": float(t[-1] * 1e3),
                 "particles": int(ms.ids.size),
             }
+            | video_fit(design, case, mon, t, h[:, 2 : 2 + dim])
         )
     return rows
+
+
+def video_fit(design, case, mon, t, x) -> dict:
+    """The cluster's centre track fitted as the video was (analysis.face_fit: from the
+    displacement onset to the end of the record, drag of a sphere of the cluster's size);
+    null values where the track is too short or the case is not 2D."""
+    out = dict.fromkeys(("fit_speed_m_s", "fit_angle_deg", "fit_start_ms", "fit_rms_m"))
+    if design.dimension != 2:
+        return out
+    rock = [m for m in getattr(case, "materials", ()) if m.name == design.rock.material]
+    radius = getattr(mon, "radius", None)
+    k = cluster_drag_factor(2 * float(radius), rock[0].density) if rock and radius else 0.0
+    try:
+        f = fit_cluster_track(t, x, drag=k)
+    except InputError:
+        return out
+    return {
+        "fit_speed_m_s": f.speed,
+        "fit_angle_deg": f.angle_deg,
+        "fit_start_ms": f.t_start * 1e3,
+        "fit_rms_m": f.rms_residual,
+    }
 
 
 def finite_or_none(value) -> float | None:

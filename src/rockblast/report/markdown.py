@@ -56,6 +56,8 @@ def _face(summary) -> dict[str, np.ndarray]:
         "first_motion_ms",
         "end_velocity_m_s",
         "end_time_ms",
+        "fit_speed_m_s",
+        "fit_angle_deg",
     )
     out = {k: np.array([_num(r.get(k)) for r in rows]) for k in keys}
     out["plateau_found"] = [bool(r.get("plateau_found", True)) for r in rows]
@@ -195,11 +197,11 @@ def comparison_section(face, reference: FaceReference, bench_height) -> list[str
 def _face_table(face) -> list[str]:
     """The face clusters; v0 is the steady (plateau) velocity, and where no plateau was
     found it is only the flattest window's mean: marked, with the speed at the end of the
-    record beside it."""
+    record beside it; the track fitted as the video was (analysis.face_fit) beside both."""
     lines = [
-        "| cluster | height m | burden m | v0 m/s | plateau | v at end m/s | 99 % time ms "
-        "| first motion ms |",
-        "|---|---|---|---|---|---|---|---|",
+        "| cluster | height m | burden m | v0 m/s | plateau | v at end m/s | track fit m/s "
+        "(angle °) | 99 % time ms | first motion ms |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for k, name in enumerate(face["name"]):
         found = face["plateau_found"][k]
@@ -207,7 +209,7 @@ def _face_table(face) -> list[str]:
             f"| {name} | {_fmt(face['height_m'][k])} | {_fmt(face['burden_m'][k])} | "
             f"{_fmt(face['velocity_m_s'][k])}{'' if found else ' ⚠'} | "
             f"{'yes' if found else '**no**'} | {_fmt(face['end_velocity_m_s'][k])} | "
-            f"{_fmt(face['response_time_ms'][k], '.1f')} | "
+            f"{_fit(face, k)} | {_fmt(face['response_time_ms'][k], '.1f')} | "
             f"{_fmt(face['first_motion_ms'][k], '.1f')} |"
         )
     lines.append("")
@@ -223,6 +225,12 @@ def _face_table(face) -> list[str]:
             "",
         ]
     return lines
+
+
+def _fit(face, k) -> str:
+    """Launch speed and angle of the cluster's track fitted as the video was; "–" when none."""
+    v, a = face["fit_speed_m_s"][k], face["fit_angle_deg"][k]
+    return "–" if not np.isfinite(v) else f"{v:.2f} ({a:+.1f})"
 
 
 def _resolution(summary, design):
