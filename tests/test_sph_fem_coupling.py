@@ -87,6 +87,32 @@ def test_momentum_across_the_interface_conserved_to_round_off(wave_runs):
     assert r["momentum_change"] < 1e-9 * r["momentum_scale"]
 
 
+@pytest.fixture(scope="module")
+def wave_runs_3d():
+    """The same wave in a square prism of 4 × 4 particles, tied to hexes (shorter than the
+    2D strip, for time: 1,600 particles + 160 hexes, 281 steps; the transmission probe
+    0.2 m into the mesh)."""
+    out = {}
+    for hom in (True, False):
+        case = interface_wave(dim=3, L_s=1.0, L_f=0.4, layers=4, homogeneous=hom)
+        if not hom:
+            case.sim.system("fem").dashpots.clear()
+        out[hom] = run_interface_wave(case)
+    return out
+
+
+def test_p_wave_crosses_a_3d_interface_to_hexes(wave_runs_3d):
+    """3D tie (ghosts in hexes, bilinear faces): reflected amplitude < 3 % of the incident
+    (measured 1.3 %; SPH alone 0.09 %), peak arrival within 1 % of the all-SPH run
+    (measured −0.01 %; both +3.1 % behind (x_t − x0)/c_p, the 3D pulse's spreading at
+    10 spacings wide), momentum to round-off (measured 1.7e-11 of its scale)."""
+    c, h = wave_runs_3d[False], wave_runs_3d[True]
+    assert c["reflected_peak"] < 0.03 * c["incident_peak"]
+    assert h["reflected_peak"] < 0.003 * c["incident_peak"]
+    assert c["arrival_s"] == pytest.approx(h["arrival_s"], rel=0.01)
+    assert c["momentum_change"] < 1e-9 * c["momentum_scale"]
+
+
 def test_coupled_resume_is_bit_identical(tmp_path):
     """Checkpoint the two systems through the run loop, resume in a fresh simulation."""
 

@@ -1,8 +1,9 @@
-"""A plane P-wave crossing an SPH–FEM interface (same rock on both sides), 2D.
+"""A plane P-wave crossing an SPH–FEM interface (same rock on both sides), 2D or 3D.
 
 Uniaxial strain: a strip of ``layers`` particles between symmetry planes y = 0 and
-y = H, SPH for 0 ≤ x ≤ L_s, one-point quads (every node held at v_y = 0, the same
-uniaxial strain) for L_s ≤ x ≤ L_s + L_f, tied by the ghost layer of
+y = H (in 3D a square prism, z = 0 and z = H too), SPH for 0 ≤ x ≤ L_s, one-point quads
+or hexes (every node held at v_y = v_z = 0, the same uniaxial strain) for
+L_s ≤ x ≤ L_s + L_f, tied by the ghost layer of
 :mod:`rockblast.simulation.ghosts`; dashpots close the far end. A smooth velocity bump
 v_x = v0 cos²(π(x − x0)/2w) for |x − x0| < w, the rock at rest and unstressed, splits
 into two pulses of v0/2 running both ways at c_p = √((K + 4G/3)/ρ). The right-going one
@@ -22,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rockblast.fem.mesh import box_quad
+from rockblast.fem.mesh import box_hex, box_quad
 from rockblast.fem.system import FEMConfig, FEMSystem
 from rockblast.run.step import march
 from rockblast.simulation import Simulation
@@ -58,11 +59,11 @@ class InterfaceWave:
         st = sph.state
         if "fem" in [s.name for s in self.sim.systems] and x_probe > self.meta["L_s"]:
             fem = self.sim.system("fem")
-            pt = np.array([[x_probe, 0.5 * self.meta["H"]]])
+            pt = np.array([[x_probe] + [0.5 * self.meta["H"]] * (st.dim - 1)])
             elem, xi = fem.locate(pt)
             return float(fem.interpolate(elem, xi, fem.v)[0, 0])
         free = (st.flags & GHOST) == 0
-        d2 = (st.x[:, 0] - x_probe) ** 2 + (st.x[:, 1] - 0.5 * self.meta["H"]) ** 2
+        d2 = (st.x[:, 0] - x_probe) ** 2 + ((st.x[:, 1:] - 0.5 * self.meta["H"]) ** 2).sum(1)
         d2[~free] = np.inf
         return float(st.v[int(np.argmin(d2)), 0])
 
@@ -86,13 +87,16 @@ def interface_wave(
     v0: float = 0.1,
     half_width: float = 0.1,
     homogeneous: bool = False,
+    dim: int = 2,
 ) -> InterfaceWave:
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, not {dim}")
     H = layers * dx
     x0 = 0.5 * L_s
     mat = elastic_material(E, nu, rho)
     c_p = p_wave_speed(E, nu, rho)
     x_sph_end = L_s + L_f if homogeneous else L_s + GHOST_LAYERS * dx
-    x = lattice([0.0, 0.0], [x_sph_end, H], dx)
+    x = lattice([0.0] * dim, [x_sph_end] + [H] * (dim - 1), dx)
     v = np.zeros_like(x)
     s = (x[:, 0] - x0) / half_width
     inside = np.abs(s) < 1.0
@@ -101,12 +105,18 @@ def interface_wave(
     if not homogeneous:
         st.flags[x[:, 0] > L_s] |= GHOST
         st.v[x[:, 0] > L_s] = 0.0
-    sph = SPHSolver(st, [mat], SPHConfig(symmetry=[(1, 0.0), (1, H)]))
+    mirrors = [(axis, c) for axis in range(1, dim) for c in (0.0, H)]
+    sph = SPHSolver(st, [mat], SPHConfig(symmetry=mirrors))
     systems, couplings = [sph], []
     if not homogeneous:
-        mesh = box_quad((L_s, 0.0), (L_s + L_f, H), (int(round(L_f / dx)), layers))
+        nx = int(round(L_f / dx))
+        if dim == 2:
+            mesh = box_quad((L_s, 0.0), (L_s + L_f, H), (nx, layers))
+        else:
+            mesh = box_hex((L_s, 0.0, 0.0), (L_s + L_f, H, H), (nx, layers, layers))
         fem = FEMSystem(mesh, [mat], FEMConfig())
-        fem.fix(np.arange(mesh.nnode), components=[1])  # uniaxial strain, as the mirrors
+        # uniaxial strain, as the mirrors
+        fem.fix(np.arange(mesh.nnode), components=list(range(1, dim)))
         fem.add_dashpots("xmax")
         systems.append(fem)
         couplings.append(GhostTie(sph, fem))
