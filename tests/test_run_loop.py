@@ -496,3 +496,39 @@ def test_march_stops_on_instability_naming_the_particle():
     with pytest.raises(InstabilityError) as err:
         march(toy, 1.0)
     assert err.value.particles == [2] and err.value.step == 5
+
+
+def test_stop_criterion_ends_the_run_at_a_snapshot_and_resume_keeps_it(tmp_path):
+    """``stop_when`` is asked after each snapshot: the run ends at the first one it accepts
+    (every monitor sampled there, a checkpoint written, completed), a run cut short by
+    max_steps and resumed stops at the very same step and state, and resuming a stopped
+    run takes no step."""
+
+    def monitors():
+        return [ClusterMonitor("all", np.arange(5), every=3)]
+
+    def stop(now, mons):
+        assert mons[0].history()[-1, 0] <= now  # the histories up to now are there
+        return "late enough" if now >= 0.75 else None
+
+    a = run(OscillatorToy(), 2.0, 0.1, tmp_path / "a", monitors(), progress=False,
+            checkpoint_every_s=None, stop_when=stop)  # fmt: skip
+    assert a.completed and a.stopped == "late enough" and a.summary()["stopped_early"]
+    assert a.time == pytest.approx(0.8, abs=1e-12) and len(a.output_times) == 9
+    state, loop = read_checkpoint(a.checkpoint)
+    assert state["time"] == a.time and loop["monitors"]["all"]["rows"][-1][0] == a.time
+
+    b_dir = tmp_path / "b"
+    cut = run(OscillatorToy(), 2.0, 0.1, b_dir, monitors(), progress=False, max_steps=40,
+              checkpoint_every_s=None, stop_when=stop)  # fmt: skip
+    assert not cut.completed and cut.time < 0.75
+    toy_b = OscillatorToy()
+    b = run(toy_b, 2.0, 0.1, b_dir, monitors(), progress=False, resume=True,
+            checkpoint_every_s=None, stop_when=stop)  # fmt: skip
+    assert b.step == a.step and b.time == a.time and b.stopped == a.stopped
+    sb, _ = read_checkpoint(b.checkpoint)
+    assert np.array_equal(sb["u"], state["u"]) and np.array_equal(sb["w"], state["w"])
+
+    again = run(OscillatorToy(), 2.0, 0.1, tmp_path / "a", monitors(), progress=False,
+                resume=True, checkpoint_every_s=None, stop_when=stop)  # fmt: skip
+    assert again.steps_taken == 0 and again.time == a.time and again.completed

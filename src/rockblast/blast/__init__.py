@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rockblast.analysis.steady import steady_reason
 from rockblast.assembly import build_case
 from rockblast.blast import outcomes
 from rockblast.design import load_design
@@ -34,6 +35,31 @@ except ImportError:  # pragma: no cover - report package absent
     write_report = None
 
 DEFAULT_MONITOR_SAMPLES = 4000  # cluster samples over a run when the design sets no interval
+
+
+def _steady_stop(steady, monitors, energy):
+    """``[run.steady_handoff]`` as the run loop's stop criterion: the face clusters'
+    histories and the particles' kinetic energy at the snapshots
+    (rockblast.analysis.steady)."""
+    clusters = [m for m in monitors if isinstance(m, ClusterMonitor)]
+    if not clusters:
+        raise InputError(
+            "run.steady_handoff", None, "needs face clusters: cluster monitors in the design"
+        )
+    col = energy.columns.index("kinetic_J")
+
+    def stop(now, _monitors):
+        hist = [m.history() for m in clusters]
+        dim = (hist[0].shape[1] - 3) // 2  # time, step, x, v, mass
+        faces = [(h[:, 0], h[:, 2 + dim : 2 + 2 * dim]) for h in hist if h.shape[0] >= 8]
+        if len(faces) < len(clusters):
+            return None
+        table = energy.table()
+        return steady_reason(
+            now, faces, (table[:, 0], table[:, col]), float(steady.span), float(steady.tolerance)
+        )
+
+    return stop
 
 
 def _monitors(case, every: int):
@@ -111,13 +137,15 @@ def simulate(
     x0 = case.state.x[np.argsort(case.state.id, kind="stable")].copy()
     interval = d.run.monitor_interval or t_sph / DEFAULT_MONITOR_SAMPLES
     monitors = _monitors(case, max(1, int(round(interval / stepped.stable_dt()))))
+    energy = EnergyRecorder(stepped)
+    steady = d.run.steady_handoff  # checked before the run folder is touched
+    stop = None if steady is None else _steady_stop(steady, monitors, energy)
     folder = RunFolder(
         Path(output),
         command="run",
         inputs={"design": d.to_dict(), "preset": built.preset, "options": built.options},
     )
     out = d.run.output  # [run.output]: fields, precision, compression (docs/output.md)
-    energy = EnergyRecorder(stepped)
     res = loop(
         stepped,
         t_sph,
@@ -131,6 +159,7 @@ def simulate(
         output_fields=out.selected(),
         storage=StorageOptions(precision=out.precision, compress=out.compression),
         energy=energy,
+        stop_when=stop,
     )
     return Simulated(sim, particles, res, monitors, energy, folder, x0, t_end)
 
@@ -148,6 +177,7 @@ def analyse(built: Built, run_: Simulated) -> dict:
         "steps": int(solver.step_count),
         "end_time_s": max(run_.end_time, float(solver.time)),
         "handoff_time_s": float(solver.time),
+        "handoff_reason": res.stopped or "fixed",  # [run.steady_handoff]: why it ended
         "wall_s": float(res.wall_s),
         "particle_updates_per_s": float(solver.state.n * res.steps_taken / max(res.wall_s, 1e-9)),
         "far_field": outcomes.far_field_summary(run_.simulation, res),

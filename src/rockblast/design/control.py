@@ -270,6 +270,23 @@ class OutputControl(Model):
         return REQUIRED_FIELDS + tuple(f for f in self.fields if f not in REQUIRED_FIELDS)
 
 
+class SteadyHandoff(Model):
+    """``[run.steady_handoff]``: end the SPH phase once the face is steady and the rock is
+    no longer driven (rockblast.analysis.steady): every face cluster on its plateau for at
+    least ``span`` and the rock's kinetic energy within ``tolerance`` of itself over the
+    last ``span``, judged at each snapshot; the hand-off time (or end time) stays the
+    latest the phase may end. The design needs cluster monitors (the face clusters)."""
+
+    span: PositiveTime = 0.01
+    tolerance: Fraction = 0.01
+
+    @model_validator(mode="after")
+    def _range(self) -> SteadyHandoff:
+        if not 0.0 < self.tolerance < 0.5:
+            raise InputError("tolerance", self.tolerance, "must be in (0, 0.5)")
+        return self
+
+
 class RunControl(Model):
     """Simulated time span and output schedule. ``end_time``: the time span of the blast
     that is followed (SPH phase and then ballistic flight, which always runs on to landing);
@@ -284,7 +301,8 @@ class RunControl(Model):
     the broken rock settled with the disc DEM, docs/dem.md) or "deposit" (the flown
     fragments' areas drawn at their landing points). ``flyrock_time``: a time (from the
     start, like ``end_time``) at which summary.json reports where the fastest rock is
-    (``flyrock.at_time``); default none."""
+    (``flyrock.at_time``); default none. ``steady_handoff``: end the SPH phase earlier,
+    once the face is steady (:class:`SteadyHandoff`); default none (the fixed hand-off)."""
 
     end_time: PositiveTime
     output_interval: PositiveTime | None = None  # or output.interval (one of them is needed)
@@ -298,6 +316,7 @@ class RunControl(Model):
     # the default tests run (docs/dem.md gives the timing); "collide" is the physical pile
     pile: Literal["collide", "deposit"] = "deposit"
     flyrock_time: PositiveTime | None = None
+    steady_handoff: SteadyHandoff | None = None
 
     @model_validator(mode="after")
     def _order(self) -> RunControl:

@@ -46,7 +46,7 @@ class RunInterrupted(KeyboardInterrupt):
 
 @dataclass
 class RunResult:
-    completed: bool  # reached end_time (False: stopped by max_steps)
+    completed: bool  # reached end_time or its stop criterion (False: stopped by max_steps)
     time: float
     step: int
     steps_taken: int  # steps taken by this call
@@ -59,6 +59,7 @@ class RunResult:
     monitor_csv: dict[str, Path] = field(default_factory=dict)
     monitors_h5: Path | None = None
     resumed_from_s: float | None = None
+    stopped: str | None = None  # why the stop criterion ended the run before end_time
 
     def summary(self) -> dict:
         return {
@@ -69,6 +70,7 @@ class RunResult:
             "snapshots": len(self.output_times),
             "wall_time_s": self.wall_s,
             "resumed_from_s": self.resumed_from_s,
+            "stopped_early": self.stopped,
         }
 
 
@@ -161,8 +163,10 @@ class _Runner:
         on_output,
         checkpoint_interval=None,
         energy=None,
+        stop_when=None,
     ):
         self.solver, self.end_time, self.interval = solver, end_time, interval
+        self.stop_when, self.stopped = stop_when, None
         self.energy = energy  # e.g. simulation.energy.EnergyRecorder (None: not recorded)
         self.out, self.monitors, self.on_output = out, monitors, on_output
         self.ckpt_interval = checkpoint_interval
@@ -179,6 +183,7 @@ class _Runner:
             "output_interval": self.interval,
             "end_time": self.end_time,
             "output_times": np.asarray(self.output_times, dtype=np.float64),
+            "stopped": self.stopped or "",
             "monitors": {m.name: m.get_state() for m in self.monitors},
             **({"energy": self.energy.get_state()} if self.energy is not None else {}),
         }
@@ -225,6 +230,7 @@ class _Runner:
             )
         self.t0 = float(loop["t0"])
         self.output_times = [float(t) for t in np.atleast_1d(loop["output_times"])]
+        self.stopped = str(loop.get("stopped", "")) or None  # a finished run stays finished
         if self.energy is not None:
             if "energy" not in loop:
                 raise CheckpointError(
@@ -280,7 +286,11 @@ class _Runner:
             sample = Sample(s.fields())
             self._output(sample, target)
             self.k += 1
-        final = s.time >= self.end_time
+            # judged at snapshots only, from checkpointed histories: a resumed run stops
+            # at the very same step
+            if self.stop_when is not None:
+                self.stopped = self.stop_when(float(s.time), self.monitors) or None
+        final = s.time >= self.end_time or self.stopped is not None
         due = [m for m in self.monitors if final or m.due(s.step_count)]
         if due:
             sample = sample or Sample(s.fields())
@@ -305,6 +315,7 @@ def run(
     checkpoint_interval: float | None = None,
     storage: StorageOptions | None = None,
     energy=None,
+    stop_when: Callable[[float, Sequence[Monitor]], str | None] | None = None,
 ) -> RunResult:
     """Advance ``solver`` to ``end_time``, writing snapshots every ``output_interval`` (they
     land exactly on ``t0 + k·interval`` and on ``end_time``), sampling ``monitors``,
@@ -327,6 +338,9 @@ def run(
     (:class:`rockblast.io.hdf5.StorageOptions`; checkpoints stay float64 whatever it says).
     ``energy``: a recorder (``rockblast.simulation.energy.EnergyRecorder``) whose balance is
     integrated every step, written to ``energy.csv`` at every output and checkpointed.
+    ``stop_when(time, monitors)``: asked after each snapshot; a non-empty reason ends the
+    run there (every monitor sampled at that step, a checkpoint written, ``completed``
+    true and ``stopped`` the reason), e.g. the steady hand-off of a blast.
     """
     wall0 = _time.perf_counter()
     end_time, output_interval, checkpoint_every_s, checkpoint_interval = _check_args(
@@ -356,6 +370,7 @@ def run(
             on_output,
             checkpoint_interval,
             energy,
+            stop_when,
         )
         resumed_from, steps_taken = None, 0
         try:
@@ -383,7 +398,7 @@ def run(
     wall = _time.perf_counter() - wall0
     folder.timing("run_loop", wall)
     return RunResult(
-        completed=bool(solver.time >= end_time),
+        completed=bool(solver.time >= end_time or r.stopped is not None),
         time=float(solver.time),
         step=int(solver.step_count),
         steps_taken=steps_taken,
@@ -396,6 +411,7 @@ def run(
         monitor_csv=out.monitor_csv(),
         monitors_h5=out.monitors_h5(),
         resumed_from_s=resumed_from,
+        stopped=r.stopped,
     )
 
 
@@ -410,7 +426,7 @@ def _advance(
     bar = Progress(r.t0, r.end_time, enabled=progress, stream=progress_stream)
     with _Sigint() as sigint:
         try:
-            while solver.time < r.end_time:
+            while solver.time < r.end_time and r.stopped is None:
                 if max_steps is not None and steps_taken >= max_steps:
                     break
                 r.step()
