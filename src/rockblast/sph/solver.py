@@ -15,7 +15,7 @@ import numpy as np
 
 from rockblast.errors import InstabilityError
 from rockblast.materials.table import ALPHA, BETA, MaterialTable
-from rockblast.sph import interactions, kernels, neighbours, update
+from rockblast.sph import axisymmetric, interactions, kernels, neighbours, update
 from rockblast.sph.boundaries import Ground, apply_ground, viscous_forces
 from rockblast.sph.state import FIELDS, GHOST, RATES, SCRATCH, VISCOUS, ParticleState
 
@@ -25,7 +25,9 @@ _REASONS = {1: "non-finite value (NaN/Inf)", 2: "non-positive density", 3: "runa
 @dataclass
 class SPHConfig:
     """Numerical options (SI). ``skin`` is a fraction of the largest support radius 2h;
-    ``symmetry`` a list of (axis, coordinate) planes (at most one per axis)."""
+    ``symmetry`` a list of (axis, coordinate) planes (at most one per axis).
+    ``axisymmetric``: 2D in (r, z) = (x, y), r ≥ 0, masses per radian, the axis a
+    symmetry plane (0, 0.0) (rockblast.sph.axisymmetric)."""
 
     kernel: str = "cubic"
     cfl: float = 0.3
@@ -41,6 +43,7 @@ class SPHConfig:
     threads: int | None = None
     h_range: tuple = (0.5, 4.0)  # adaptive h stays within these multiples of h0
     one_sided_ratio: float = 10.0  # density ratio above which interfaces are one-sided
+    axisymmetric: bool = False
 
 
 class SPHSolver:
@@ -69,8 +72,10 @@ class SPHSolver:
         if state.n and int(state.mat.max()) >= self.table.nmat:
             raise ValueError("a particle refers to a material id beyond the table")
         d = state.dim
+        self._axi = axisymmetric.check(cfg, state) if cfg.axisymmetric else None
         unset = state.dx0 <= 0.0
-        state.dx0[unset] = (state.mass[unset] / state.rho[unset]) ** (1.0 / d)
+        area = state.mass / state.rho / (state.x[:, 0] if cfg.axisymmetric else 1.0)
+        state.dx0[unset] = area[unset] ** (1.0 / d)
         state.h0[state.h0 <= 0.0] = state.h[state.h0 <= 0.0]
         self._dimtag = np.zeros((1,) * d)
         self._kid = kernels.KERNEL_IDS[cfg.kernel]
@@ -168,6 +173,9 @@ class SPHSolver:
 
     def _kinematics(self, hd: float):
         s, cfg = self.state, self.config
+        # axisymmetric: the in-plane sums take the planar density ρr and the areas V/r
+        # (rockblast.sph.axisymmetric); the hoop rate is added after
+        rho, vol = (s.rho, s.vol) if self._axi is None else self._axi.planar(s)
         interactions.kinematics(
             self._dimtag,
             hd,
@@ -175,8 +183,8 @@ class SPHSolver:
             s.v,
             s.acc,
             s.mass,
-            s.rho,
-            s.vol,
+            rho,
+            vol,
             s.c,
             s.h,
             s.mat,
@@ -195,19 +203,25 @@ class SPHSolver:
             s.xsph,
             s.vpred,
         )
+        if self._axi is not None:
+            self._axi.hoop_rate(s, hd)
 
     def _forces(self):
         s, cfg = self.state, self.config
+        rho, vol, sig, rstress = s.rho, s.vol, s.sig, s.rstress
+        if self._axi is not None:  # the flux r·σ on the planar density (sph.axisymmetric)
+            rho, vol = self._axi.planar(s)
+            sig, rstress = self._axi.fluxes(s, cfg.artificial_stress)
         interactions.stress_forces(
             self._dimtag,
             s.x,
             s.vpred,
-            s.vol,
-            s.rho,
+            vol,
+            rho,
             s.h,
             s.mat,
-            s.sig,
-            s.rstress,
+            sig,
+            rstress,
             s.acc_av,
             self._offsets,
             self._idx,
@@ -222,6 +236,8 @@ class SPHSolver:
             s.acc,
             s.de_as,
         )
+        if self._axi is not None:
+            self._axi.hoop_forces(s)
         if self._g.any():
             s.acc += self._g
         if np.any(s.flags & VISCOUS):
