@@ -90,19 +90,24 @@ def elastic_strip(
     rho: float = 2700.0,
     v0: float = 0.1,
     kernel: str = "cubic",
+    dim: int = 2,
 ) -> Case:
-    """Uniaxial-strain strip (2D, symmetry planes top and bottom): the part x < 0.3 L
-    starts at v0, the rest at rest. Two fronts of half the jump run out at
+    """Uniaxial-strain strip (2D, symmetry planes top and bottom; 3D: a square prism of
+    ``layers`` × ``layers`` particles with symmetry planes on all four sides): the part
+    x < 0.3 L starts at v0, the rest at rest. Two fronts of half the jump run out at
     c_p = √((K + 4G/3)/ρ); the midpoint of the right-going front (v = v0/4) crosses the
     probes at 0.45 L and 0.65 L, whatever the smearing of the front."""
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, not {dim}")
     dx = length / n
-    x = lattice([0.0, 0.0], [length, layers * dx], dx)
+    H = layers * dx
+    x = lattice([0.0] * dim, [length] + [H] * (dim - 1), dx)
     v = np.zeros_like(x)
     v[x[:, 0] < 0.3 * length, 0] = v0
     st = make_state(x, dx, rho, v=v)
-    ymid = (layers // 2 + 0.5) * dx
+    mid = [(layers // 2 + 0.5) * dx] * (dim - 1)
     cp = p_wave_speed(E, nu, rho)
-    probes = [_nearest(st, (0.45 * length, ymid)), _nearest(st, (0.65 * length, ymid))]
+    probes = [_nearest(st, [0.45 * length] + mid), _nearest(st, [0.65 * length] + mid)]
     meta = {
         "c_p": cp,
         "v0": v0,
@@ -110,7 +115,8 @@ def elastic_strip(
         "probe_x": [float(st.x[i, 0]) for i in probes],
         "t_end": 0.45 * length / cp,
     }
-    cfg = SPHConfig(kernel=kernel, symmetry=[(1, 0.0), (1, layers * dx)])
+    mirrors = [(axis, c) for axis in range(1, dim) for c in (0.0, H)]
+    cfg = SPHConfig(kernel=kernel, symmetry=mirrors)
     return Case(st, [elastic_material(E, nu, rho)], cfg, meta)
 
 
@@ -232,17 +238,25 @@ def shock_tube(
     return Case(st, [gas], cfg, {"gamma": gamma, "left": left, "right": right, "t_end": 0.2})
 
 
-def detonation_tube(material, length: float = 0.1, n: int = 1000) -> Case:
-    """1D column of explosive 0 ≤ x ≤ length lit at t = 0 at a rigid wall x = 0 (mirror
-    plane); programmed burn from the material's D and P_CJ, e = E0/ρ0."""
+def detonation_tube(
+    material, length: float = 0.1, n: int = 1000, dim: int = 1, layers: int = 4
+) -> Case:
+    """Column of explosive 0 ≤ x ≤ length lit at t = 0 over the rigid wall x = 0 (mirror
+    plane); programmed burn from the material's D and P_CJ, e = E0/ρ0. 1D, or (dim 2, 3)
+    a strip / square prism ``layers`` particles across with mirror planes on the
+    transverse sides: the same plane detonation, t_l = x/D on every particle."""
+    if dim not in (1, 2, 3):
+        raise ValueError(f"dim must be 1, 2 or 3, not {dim}")
     eos = material.eos
     rho0 = eos.rho0
     dx = length / n
-    x = (dx * (np.arange(n) + 0.5))[:, None]
+    H = layers * dx
+    x = lattice([0.0] * dim, [length] + [H] * (dim - 1), dx)
     st = make_state(x, dx, rho0, e=eos.E0 / rho0)
-    st.t_light[:] = lighting_times(x, np.zeros((1, 1)), [0.0], material.burn.D)
+    st.t_light[:] = lighting_times(x[:, :1], np.zeros((1, 1)), [0.0], material.burn.D)
     spec = SolverMaterial(material.name, eos, burn=material.burn)
-    cfg = SPHConfig(symmetry=[(0, 0.0)])
+    mirrors = [(0, 0.0)] + [(axis, c) for axis in range(1, dim) for c in (0.0, H)]
+    cfg = SPHConfig(symmetry=mirrors)
     return Case(
         st, [spec], cfg, {"D": material.burn.D, "P_CJ": material.burn.P_CJ, "rho0": rho0, "dx": dx}
     )
