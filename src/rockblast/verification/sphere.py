@@ -74,6 +74,35 @@ def thick_sphere(p0: float, a: float, b: float, r):
     return -k * (b**3 - r**3), 0.5 * k * (b**3 + 2.0 * r**3)
 
 
+def thick_cylinder(p0: float, a: float, b: float, r):
+    """Plane-strain thick cylinder a ≤ r ≤ b under internal pressure p0, free outer
+    surface (Lamé 1852; Timoshenko & Goodier §28): σ_r = −p0 a² (b²/r² − 1)/(b² − a²),
+    σ_θ = p0 a² (b²/r² + 1)/(b² − a²). Returns (σ_r, σ_θ)."""
+    r = np.asarray(r, dtype=float)
+    k = p0 * a**2 / (b**2 - a**2)
+    return -k * (b**2 / r**2 - 1.0), k * (b**2 / r**2 + 1.0)
+
+
+def shell_solution(p0: float, a: float, b: float, r, dim: int = 3):
+    """The free thick shell of the dimension: :func:`thick_sphere` (3) or
+    :func:`thick_cylinder` (2)."""
+    return (thick_sphere if dim == 3 else thick_cylinder)(p0, a, b, r)
+
+
+def effective_radius(srr, stt, r, p0: float, a: float, b: float, dim: int = 3) -> float:
+    """Cavity radius a′ whose free thick shell (radius b, pressure p0) fits the measured
+    σ_r and σ_θ at radii r best (least squares of the relative errors, searched over
+    0.7a–1.5a in steps of 10⁻⁴ a)."""
+    srr, stt = np.asarray(srr, float), np.asarray(stt, float)
+    best, err = a, np.inf
+    for ae in a * np.arange(0.7, 1.5, 1e-4):
+        tr, tt = shell_solution(p0, ae, b, r, dim)
+        e = float(((srr / tr - 1.0) ** 2).sum() + ((stt / tt - 1.0) ** 2).sum())
+        if e < err:
+            best, err = float(ae), e
+    return best
+
+
 def sharpe_displacement(r, t, p0: float, a: float, c_p: float, c_s: float, G: float):
     """Radial displacement u(r, t) (m) of an infinite elastic body around a spherical cavity
     of radius a whose wall carries a step pressure p0 from t = 0 (Sharpe 1942): see the
@@ -122,16 +151,16 @@ def viscous_faces(st: ParticleState, faces, dx: float) -> None:
     st.barea[on] = norm[on] * dx ** (st.dim - 1)
 
 
-def viscous_sphere(st: ParticleState, radius: float, dx: float, fraction: float) -> None:
-    """Lysmer–Kuhlemeyer dashpots on a spherical outer surface r = radius about the origin:
-    the particles with r > radius − dx, outward radial normals, each with an equal share
-    of the surface's area 4π radius² × ``fraction`` (1/8 for an octant, 1/4 for a
-    half-space quarter: the part of the sphere the body holds)."""
+def viscous_sphere(st: ParticleState, radius: float, dx: float, area: float) -> None:
+    """Lysmer–Kuhlemeyer dashpots on a spherical (2D: circular) outer surface r = radius
+    about the origin: the particles with r > radius − dx, outward radial normals, each
+    with an equal share of ``area``, the part of the surface the body holds (m², or m
+    per unit thickness in 2D)."""
     r = np.sqrt((st.x**2).sum(1))
     on = r > radius - dx
     st.flags[on] |= VISCOUS
     st.bnormal[on] = st.x[on] / r[on, None]
-    st.barea[on] = 4.0 * math.pi * radius**2 * fraction / int(on.sum())
+    st.barea[on] = area / int(on.sum())
 
 
 def _step(t, p0):
@@ -189,45 +218,57 @@ def pressurised_sphere(
     read_radii=(1.5, 2.0),
     outer: str = "cube",
     loading: str = "gas",
+    artificial_stress: bool = True,
+    dim: int = 3,
 ) -> Case:
-    """Octant (``full_z``: half) of an elastic cube with a gas-filled spherical cavity at
-    p0 (module docstring). ``meta``: a, p0, c_p, c_s, G, rho, extent, the read radii (in
-    units of a), ``t_read`` and ``probe`` (the particle nearest the diagonal point at
-    1.5a, for peak-velocity comparisons)."""
-    z_lo = -extent if full_z else 0.0
+    """Octant (``full_z``: half) of an elastic body with a spherical cavity at p0 (module
+    docstring); ``dim=2``: the plane-strain twin, a quarter with a cylindrical cavity.
+    ``outer``: "cube" (0 ≤ x_k ≤ extent, dashpot faces) or "sphere" (r < extent, dashpot
+    surface); ``loading``: "gas" (the cavity filled with ideal gas at p0, density ratio
+    ``ratio``) or "wall" (the cavity empty, a step pressure p0 on its staircase faces,
+    :func:`cavity_wall`). ``meta``: a, p0, c_p, c_s, G, rho, extent, dx, the read radii
+    (in units of a), ``t_read``, ``t_reflect`` and ``probe`` (the particle nearest the
+    diagonal point at 1.5a, for peak-velocity comparisons)."""
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, not {dim}")
+    if full_z and dim != 3:
+        raise ValueError("full_z needs dim = 3")
     if outer not in ("cube", "sphere"):
         raise ValueError(f"outer must be 'cube' or 'sphere', not {outer!r}")
     if loading not in ("gas", "wall"):
         raise ValueError(f"loading must be 'gas' or 'wall', not {loading!r}")
-    x = lattice([0.0, 0.0, z_lo], [extent, extent, extent], dx)
+    lo = [0.0] * dim
+    if full_z:
+        lo[2] = -extent
+    x = lattice(lo, [extent] * dim, dx)
     r = np.sqrt((x**2).sum(1))
     if outer == "sphere":
         x, r = x[r < extent], r[r < extent]
     loads = []
     if loading == "wall":
         wall = cavity_wall(x, dx, r < a)
-        x = x[r >= a]
-        r = r[r >= a]
+        x, r = x[r >= a], r[r >= a]
     gas = r < a
     rho_gas = rho / ratio
     e = np.where(gas, p0 / ((GAMMA_GAS - 1.0) * rho_gas), 0.0)
     st = make_state(x, dx, np.where(gas, rho_gas, rho), mat=np.where(gas, 1, 0), e=e)
     if outer == "sphere":
-        viscous_sphere(st, extent, dx, 0.25 if full_z else 0.125)
+        # the body's share of the sphere's surface: an octant (1/8 of 4πb²), a half-space
+        # quarter (1/4), in 2D a quarter of the circle (2πb/4)
+        area = 4.0 * math.pi * extent**2 * (0.25 if full_z else 0.125)
+        viscous_sphere(st, extent, dx, area if dim == 3 else 0.5 * math.pi * extent)
     else:
-        faces = [(0, extent, 1), (1, extent, 1), (2, extent, 1)]
+        faces = [(k, extent, 1) for k in range(dim)]
         if full_z:
             faces.append((2, -extent, -1))
         viscous_faces(st, faces, dx)
-    mats = [
-        elastic_material(E, nu, rho, "rock"),
-        SolverMaterial("gas", IdealGasEOS(rho0=rho_gas, gamma=GAMMA_GAS)),
-    ]
+    mats = [elastic_material(E, nu, rho, "rock")]
     if loading == "wall":
         history = partial(_step, p0=p0)
         loads.append(BoreholeLoad(wall, None, st.x[wall.particle], dx, history=history))
-        mats = mats[:1]
-    mirrors = [(0, 0.0), (1, 0.0)] + ([] if full_z else [(2, 0.0)])
+    else:
+        mats.append(SolverMaterial("gas", IdealGasEOS(rho0=rho_gas, gamma=GAMMA_GAS)))
+    mirrors = [(k, 0.0) for k in range(dim) if not (full_z and k == 2)]
     c_p = p_wave_speed(E, nu, rho)
     G = E / (2.0 * (1.0 + nu))
     c_s = math.sqrt(G / rho)
@@ -237,7 +278,7 @@ def pressurised_sphere(
     # the test against sharpe_stresses). A reflection off a face at distance L comes back
     # to radius r no sooner than (2L − a − r)/c_p.
     t_read = (r_far - a) / c_p + 8.0 * a / c_p
-    probe = _nearest(st, np.full(3, 1.5 * a / math.sqrt(3.0)))
+    probe = _nearest(st, np.full(dim, 1.5 * a / math.sqrt(dim)))
     meta = {
         "a": a,
         "p0": p0,
@@ -252,23 +293,25 @@ def pressurised_sphere(
         "t_reflect": (2.0 * extent - a - r_far) / c_p,
         "probe": probe,
     }
-    return Case(st, mats, SPHConfig(symmetry=mirrors), meta, loads=loads)
+    cfg = SPHConfig(symmetry=mirrors, artificial_stress=artificial_stress)
+    return Case(st, mats, cfg, meta, loads=loads)
 
 
-def spherical_stresses(x, stress):
-    """Radial and mean hoop stress (σ_r, σ_θ) of Voigt stresses (xx, yy, zz, xy, yz, zx)
-    at points x (N, 3) about the origin: σ_r = r̂·σ·r̂, σ_θ = (tr σ − σ_r)/2."""
+def radial_hoop(x, stress):
+    """Radial and hoop stress (σ_r, σ_θ) about the origin of Voigt stresses (xx, yy, zz,
+    xy, yz, zx) at points x (N, dim): σ_r = r̂·σ·r̂; σ_θ = (tr σ − σ_r)/2 in 3D (the mean
+    of the two hoop stresses), σ_xx + σ_yy − σ_r in 2D (the in-plane hoop stress)."""
+    dim = x.shape[1]
     n = x / np.sqrt((x**2).sum(1))[:, None]
     s = stress
-    srr = (
-        s[:, 0] * n[:, 0] ** 2
-        + s[:, 1] * n[:, 1] ** 2
-        + s[:, 2] * n[:, 2] ** 2
-        + 2.0 * s[:, 3] * n[:, 0] * n[:, 1]
-        + 2.0 * s[:, 4] * n[:, 1] * n[:, 2]
-        + 2.0 * s[:, 5] * n[:, 2] * n[:, 0]
-    )
-    return srr, 0.5 * (s[:, 0] + s[:, 1] + s[:, 2] - srr)
+    pairs = [(0, 0, 0), (1, 1, 1), (2, 2, 2), (3, 0, 1), (4, 1, 2), (5, 2, 0)]
+    srr = np.zeros(len(x))
+    for k, i, j in pairs:
+        if i < dim and j < dim:
+            srr += (1.0 if i == j else 2.0) * s[:, k] * n[:, i] * n[:, j]
+    if dim == 3:
+        return srr, 0.5 * (s[:, 0] + s[:, 1] + s[:, 2] - srr)
+    return srr, s[:, 0] + s[:, 1] - srr
 
 
 def shell_medians(fields, a: float, radii, half_width: float = 0.05):
@@ -276,7 +319,7 @@ def shell_medians(fields, a: float, radii, half_width: float = 0.05):
     ρ_k in ``radii``: lists (σ_r, σ_θ), one value per radius."""
     x, rock = fields["x"], fields["material"] == 0
     r = np.sqrt((x**2).sum(1))
-    srr, stt = spherical_stresses(x, fields["stress"])
+    srr, stt = radial_hoop(x, fields["stress"])
     out_r, out_t = [], []
     for rr in radii:
         sel = rock & (np.abs(r / a - rr) < half_width)
