@@ -53,6 +53,7 @@ def test_p_wave_speed_3d_prism():
 
 @pytest.mark.validation
 def test_p_wave_speed_3d_prism_converged():
+    """n = 200 along (24 000 particles): −0.72 % of c_p."""
     case = elastic_strip(n=200, dim=3)
     assert _front_speed(case) == pytest.approx(case.meta["c_p"], rel=0.02)
 
@@ -190,7 +191,7 @@ def test_spherical_cavity_settles_on_the_thick_shell_of_the_2d_offset():
     lattice cavity lies 0.35Δx beyond the cell faces (fitted). The 2D cylinder at the same
     a/Δx has the same offset (0.44Δx; 2D and 3D within 0.2Δx), so this is SPH's
     first-order surface error, not a 3D one; it falls with Δx (-m validation). Issue 12's
-    5 % on the absolute stresses needs a ≳ 20Δx in 3D (2D: within 3 % at a = 24Δx)."""
+    5 % on the absolute stresses needs a ≳ 25Δx in 3D (2D: within 4.3 % at a = 24Δx)."""
     ratio3, off3, resid3 = _cavity(6, 3)
     ratio2, off2, _ = _cavity(6, 2)
     assert 0.2 < off3 < 0.6 and 0.2 < off2 < 0.6
@@ -201,22 +202,48 @@ def test_spherical_cavity_settles_on_the_thick_shell_of_the_2d_offset():
 
 @pytest.mark.validation
 def test_spherical_cavity_converges_to_the_thick_shell():
-    """a = 6, 8, 10Δx (7 232, 17 172, 33 512 particles): the stresses are those of the
-    thick shell of a cavity a + δΔx with δ = 0.35, 0.38, 0.42 (first order: the offset
-    shrinks with Δx), to within 5.3 %, 2.3 %, 2.3 % once δ is fitted; the excess over the
-    true shell falls, +18.8, +15.3, +13.3 % (mean of σ_r, σ_θ at 1.5, 2, 2.5a)."""
-    runs = [_cavity(n, 3) for n in (6, 8, 10)]
-    excess = [float(r[0].mean()) - 1.0 for r in runs]
+    """a = 6, 8, 10, 12Δx (7 232 … 57 925 particles; ~5 min on one core): the stresses are
+    those of the thick shell of a cavity a + δΔx with δ = 0.35, 0.38, 0.42, 0.36 (first
+    order: the offset shrinks with Δx), to within 5.3, 2.3, 2.3, 1.0 % once δ is fitted;
+    the excess over the true shell (mean of σ_r, σ_θ at 1.5, 2, 2.5a) falls, +18.8,
+    +15.3, +13.3, +9.4 %, and its straight-line extrapolation to Δx → 0 is +1.6 %
+    (bound: issue 12's 5 %)."""
+    ns = (6, 8, 10, 12)
+    runs = [_cavity(n, 3) for n in ns]
+    excess = np.array([float(r[0].mean()) - 1.0 for r in runs])
     for _, off, _ in runs:
         assert 0.3 < off < 0.5
     for _, _, resid in runs[1:]:
         assert np.abs(resid).max() < 0.03
-    assert excess[0] > excess[1] > excess[2] > 0.0
+    assert np.all(np.diff(excess) < 0.0) and excess[-1] > 0.0
+    _, at_zero = np.polyfit(1.0 / np.array(ns), excess, 1)
+    assert abs(at_zero) < 0.05
 
 
 @pytest.mark.validation
 def test_cylindrical_cavity_within_5_percent_at_24_spacings():
     """The 2D twin (quarter disc, a = 24Δx, b = 4a): σ_r and σ_θ within 5 % of the free
-    thick cylinder at 1.5–2.5a (measured +1.4…+2.9 %)."""
+    thick cylinder at 1.5–2.5a (measured +1.8…+4.3 % at 14 a/c_p)."""
     ratio, _, _ = _cavity(24, 2)
     assert np.allclose(ratio, 1.0, atol=0.05)
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        ({"dim": 4}, "dim"),
+        ({"outer": "box"}, "outer"),
+        ({"loading": "jwl"}, "loading"),
+        ({"dim": 2, "full_z": True}, "full_z"),
+    ],
+)
+def test_cavity_setup_names_bad_options(kw, word):
+    with pytest.raises(ValueError, match=word):
+        pressurised_sphere(**kw)
+
+
+@pytest.mark.parametrize("fn, kw", [(elastic_strip, {"dim": 1}), (detonation_tube, {"dim": 4})])
+def test_3d_setups_name_a_bad_dimension(fn, kw):
+    args = (get_material("tnt"),) if fn is detonation_tube else ()
+    with pytest.raises(ValueError, match="dim"):
+        fn(*args, **kw)
