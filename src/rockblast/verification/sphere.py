@@ -1,12 +1,12 @@
 """A pressurised spherical cavity in an elastic body (3D), and its closed-form references.
 
 Set-up (the 3D twin of :func:`rockblast.verification.setups.pressurised_cavity`, loaded
-the same way): an octant of an elastic cube 0 ≤ x, y, z ≤ L with mirror planes x = 0,
-y = 0, z = 0, a spherical cavity r < a filled with ideal gas at p0 (density ratio
-rock/gas ρ/ρ_gas = 2000), Lysmer–Kuhlemeyer dashpots on the outer faces
-(:func:`viscous_faces`). ``full_z=True`` builds the same body doubled across z = 0
-(−L ≤ z ≤ L, no mirror there, dashpots on z = −L too): the reference for the mirror
-planes.
+the same way): an octant of an elastic cube 0 ≤ x, y, z ≤ L (or of a ball r < L) with
+mirror planes x = 0, y = 0, z = 0, a spherical cavity r < a filled with ideal gas at p0
+(density ratio rock/gas ρ/ρ_gas = 2000), Lysmer–Kuhlemeyer dashpots on the outer faces
+(:func:`viscous_faces`) or surface (:func:`viscous_sphere`). ``full_z=True`` builds the
+same body doubled across z = 0 (−L ≤ z ≤ L, no mirror there, dashpots on z = −L too):
+the reference for the mirror planes.
 
 The gas at p0 against unstressed rock is a step pressure on the wall (the gas pressure
 falls by ρ_gas c_gas v_wall ~ 4 kPa, 0.04 % of p0, as the wall moves). Its exact
@@ -24,11 +24,18 @@ Theory of Elasticity, §137) for an infinite body,
 
     σ_r = −p0 (a/r)³,   σ_θ = σ_φ = +p0/2 (a/r)³        (tension positive)
 
-(:func:`lame_sphere`). The check reads the dynamic solution at a time when Sharpe's
-transient at the read radii is within 2 % of Lamé and before anything reflected by the
-outer faces (dashpots absorb a normally incident wave only) has come back
-(``meta["t_read"]``): the reference is the infinite body, not the thick shell
-σ_r = −p0 a³ (b³ − r³)/(r³ (b³ − a³)) of a free outer radius b.
+(:func:`lame_sphere`). ``meta["t_read"]`` is such a time (Sharpe within 2 % of Lamé at
+the read radii), but in a model of a few a the waves reflected by the outer boundary are
+back before it (dashpots absorb a normally incident wave only), so the check
+(tests/test_sph_3d.py) is quasi-static instead: with ``outer="sphere"`` (r < b, dashpots
+on the spherical surface) the dashpots absorb the outgoing wave and carry no static
+traction, and the field settles on the thick shell with a free outer radius b,
+
+    σ_r = −p0 a³ (b³ − r³)/(r³ (b³ − a³)),   σ_θ = p0 a³ (b³ + 2r³)/(2r³ (b³ − a³))
+
+(:func:`thick_sphere`; ``dim=2``: the plane-strain quarter with a cylindrical cavity and
+:func:`thick_cylinder`). Measured against it, docs/sph.md: the field has the shell's
+shape for a cavity a + ~0.4Δx (:func:`effective_radius`), in 3D as in 2D.
 """
 
 from __future__ import annotations
