@@ -61,59 +61,41 @@ def point_model(strength, eos=None, failure=None, name: str = "", density=None) 
     from rockblast.materials.eos.compiled import eos_pressure_sound
     from rockblast.materials.registry import unit_for
     from rockblast.materials.strength import compiled
-    from rockblast.materials.strength.rht import NSV_RHT, SV_COMPACTION, tensile_pressure_limit
-    from rockblast.materials.strength.rht_eos import p_alpha_pressure
-    from rockblast.materials.strength.rht_params import ID as RHT_ID
-    from rockblast.materials.strength.rht_update import rht_strength_update
 
     spar = np.asarray(strength.to_array(), dtype=np.float64)
     sid = strength.MODEL_ID
     unit = unit_for(strength)
-    if sid == RHT_ID:  # RHT owns its p–α pressure (rht_eos.py), so it has its own driver
+    fid = 0 if failure is None else failure.MODEL_ID
+    fpar = None if failure is None else np.asarray(failure.to_array(), dtype=np.float64)
+
+    def update(S, p, rate, spin, dt, er, ep, sv, rho, e, d):
+        w, dl, d = compiled.strength_update(sid, spar, S, p, rate, spin, dt, er, ep, sv, rho, e, d)
+        if fid:
+            d = compiled.failure_update(fid, fpar, S, p, rate, dt, d)
+        return w, dl, d
+
+    if unit.own_pressure is not None:  # the model carries its EOS (RHT's p–α)
 
         def pressure(rho, e, sv):
-            p, _, sv[SV_COMPACTION] = p_alpha_pressure(spar, rho, e, sv[SV_COMPACTION])
-            return p
+            return unit.own_pressure(spar, rho, e, sv)
 
-        m = PointModel(
-            name,
-            lambda *a: rht_strength_update(spar, *a),
-            pressure,
-            lambda d, r: tensile_pressure_limit(spar, d, r),
-            strength.density,
-            strength.shear_modulus,
-            NSV_RHT,
-        )
+        rho0 = float(density if density is not None else strength.density)
     else:
         if eos is None and hasattr(strength, "polynomial_eos"):
             eos = strength.polynomial_eos()
         if eos is None:
             raise InputError("eos", None, f"{name or strength.MODEL} needs an EOS")
         eid, epar = eos.MODEL_ID, np.asarray(eos.to_array(), dtype=np.float64)
-        fid = 0 if failure is None else failure.MODEL_ID
-        fpar = None if failure is None else np.asarray(failure.to_array(), dtype=np.float64)
 
-        def update(S, p, rate, spin, dt, er, ep, sv, rho, e, d):
-            w, dl, d = compiled.strength_update(
-                sid, spar, S, p, rate, spin, dt, er, ep, sv, rho, e, d
-            )
-            if fid:
-                d = compiled.failure_update(fid, fpar, S, p, rate, dt, d)
-            return w, dl, d
+        def pressure(rho, e, sv):
+            return eos_pressure_sound(eid, epar, rho, e)[0]
 
-        lim = unit.tension_limit_nb
-        floor = (lambda d, r: -math.inf) if lim is None else (lambda d, r: lim(spar, d, r))
-        m = PointModel(
-            name,
-            update,
-            lambda rho, e, sv: eos_pressure_sound(eid, epar, rho, e)[0],
-            floor,
-            float(
-                density if density is not None else getattr(eos, "rho0", None) or strength.density
-            ),
-            float(spar[0]),
-            len(unit.state),
+        rho0 = float(
+            density if density is not None else getattr(eos, "rho0", None) or strength.density
         )
+    lim = unit.tension_limit_nb
+    floor = (lambda d, r: -math.inf) if lim is None else (lambda d, r: lim(spar, d, r))
+    m = PointModel(name, update, pressure, floor, rho0, float(spar[0]), len(unit.state))
     h = 1e-6
     sv = np.zeros(max(m.nsv, 1))
     m.bulk = (

@@ -11,7 +11,10 @@ A *unit* (:class:`ModelUnit`) is declared once, in its model's module, as ``UNIT
 - ``state``: the names of its per-point internal variables (the ``sv`` row);
 - ``tension_limit_nb``/``_np``: the most negative pressure the model carries,
   ``(par, damage, eps_rate) -> p_t ≤ 0`` (None: no limit of its own);
-- ``pressure_floor``: ``(row) -> p_min`` for the material table (None: no floor).
+- ``pressure_floor``: ``(row) -> p_min`` for the material table (None: no floor);
+- ``own_pressure``: for a strength model that carries its own EOS (RHT's p–α),
+  ``(par, rho, e, sv) -> p``, advancing the compaction it keeps in ``sv``; the point
+  driver takes the pressure from it instead of an EOS (None: the material's EOS).
 
 Registering a model is one line in ``MODEL_MODULES``. The compiled dispatchers that
 branch on the id (Numba has no dynamic dispatch) are generated from this registry into
@@ -93,6 +96,7 @@ class ModelUnit:
     tension_limit_nb: Any = None
     tension_limit_np: Callable | None = None
     pressure_floor: Callable[[np.ndarray], float] | None = None
+    own_pressure: Callable | None = None
 
     @property
     def id(self) -> int:

@@ -97,30 +97,11 @@ def elastic_trial(S, rate, G, dt):
 
 @njit(cache=True, error_model="numpy")
 def rotate_and_trial(S, rate, spin, dt, G):
-    """S += (ΩS − SΩ)dt + 2G dev(D)dt in one pass (the predictor of RHT and JH-2).
-
-    The same tensor as :func:`jaumann_rotate` then :func:`elastic_trial`, with the
-    off-diagonal rotation terms grouped as Ω_01(S_11 − S_00) etc., which rounds
-    differently in the last bit; RHT and JH-2 keep this form so that their results stay
-    bit-identical with earlier releases.
-    """
-    s00, s11, s22, s01, s12, s20 = S[0], S[1], S[2], S[3], S[4], S[5]
-    a, b, c = spin[0] * dt, spin[1] * dt, spin[2] * dt  # Ω_01, Ω_12, Ω_20
-    # (ΩS − SΩ)_ij = Σ_k Ω_ik S_kj − S_ik Ω_kj with Ω_10 = −a, Ω_21 = −b, Ω_02 = −c
-    r00 = 2.0 * (a * s01 - c * s20)
-    r11 = 2.0 * (b * s12 - a * s01)
-    r22 = 2.0 * (c * s20 - b * s12)
-    r01 = a * (s11 - s00) + b * s20 - c * s12
-    r12 = b * (s22 - s11) + c * s01 - a * s20
-    r20 = c * (s00 - s22) + a * s12 - b * s01
-    tr = (rate[0] + rate[1] + rate[2]) / 3.0
-    g2 = 2.0 * G * dt
-    S[0] = s00 + r00 + g2 * (rate[0] - tr)
-    S[1] = s11 + r11 + g2 * (rate[1] - tr)
-    S[2] = s22 + r22 + g2 * (rate[2] - tr)
-    S[3] = s01 + r01 + g2 * rate[3]
-    S[4] = s12 + r12 + g2 * rate[4]
-    S[5] = s20 + r20 + g2 * rate[5]
+    """S += (ΩS − SΩ)dt + 2G dev(D)dt: :func:`jaumann_rotate` then :func:`elastic_trial`,
+    the predictor every strength model uses (RHT and JH-2 through this name; they had a
+    fused form of their own, which rounded differently in the last bit)."""
+    jaumann_rotate(S, spin, dt)
+    elastic_trial(S, rate, G, dt)
 
 
 @njit(cache=True, inline="always", error_model="numpy")

@@ -48,6 +48,7 @@ from rockblast.materials.strength.rht import (
     y_fail,
     y_residual,
 )
+from rockblast.materials.strength.rht_eos import p_alpha_pressure
 from rockblast.materials.strength.rht_params import RHT_ALPHA0, RHT_FC, RHTParams
 from rockblast.materials.tensors import (
     equivalent_stress,
@@ -200,6 +201,12 @@ def rht_strength_update_numpy(par, S, p, rate, spin, dt, eps_rate, eps_p, sv, rh
     return s_v * (q_new / q_tr), sv, q_new * dl / rho, dl, d
 
 
+def _own_pressure(par, rho, e, sv):
+    """RHT's p–α pressure (rht_eos.py), the compaction advanced in ``sv``."""
+    p, _, sv[SV_COMPACTION] = p_alpha_pressure(par, rho, e, sv[SV_COMPACTION])
+    return p
+
+
 UNIT = ModelUnit(
     "strength",
     RHTParams,
@@ -208,4 +215,5 @@ UNIT = ModelUnit(
     state=("kappa", "compaction", "eps_beyond"),  # rht.SV_KAPPA, SV_COMPACTION, SV_EPS_BEYOND
     tension_limit_nb=tensile_pressure_limit,
     tension_limit_np=tensile_pressure_limit_np,
+    own_pressure=_own_pressure,
 )
