@@ -6,6 +6,7 @@ import pytest
 from rockblast.dem import ContactParams, chain, roof
 from rockblast.dem import kernels as nb
 from rockblast.dem import reference as ref
+from rockblast.dem.state import pair_row, pair_table
 
 
 def _scene(seed=3, n=120):
@@ -30,9 +31,15 @@ def _agree(a, b):
     np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-9 * (1 + np.abs(b).max()))
 
 
-def test_search_and_contact_forces_agree_with_the_numpy_twins():
+@pytest.mark.parametrize("layered", [False, True])
+def test_search_and_contact_forces_agree_with_the_numpy_twins(layered):
+    """One contact group, and two (a soft and a hard layer: discs of random groups, the
+    mixed pairs with the series stiffness and the smaller friction of pair_table)."""
     x, v, w, r, inv_m, inv_i, active, walls = _scene()
-    par = ContactParams(kn=1e7, restitution=0.4, friction=0.5, rolling=0.2).array()
+    hard = ContactParams(kn=1e7, restitution=0.4, friction=0.5, rolling=0.2)
+    soft = ContactParams(kn=2e6, restitution=0.4, friction=0.1, rolling=0.2, kt_ratio=0.5)
+    par = pair_table([hard, soft] if layered else hard)
+    group = (np.arange(len(r)) % 2) if layered else np.zeros(len(r), np.int64)
     dt = 1e-5
     keys = nb.find_pairs(x, r, active, nb.cell_size(r))
     assert np.sum(2 * r > nb.cell_size(r)) >= 3
@@ -59,18 +66,34 @@ def test_search_and_contact_forces_agree_with_the_numpy_twins():
         )
         if kind == "pairs":
             xi, mk = nb.pair_forces(
-                x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, dt, f, tq, fd, td, en
+                x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, group, dt, f, tq, fd, td, en
             )
-            want = ref.pair_forces(x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, dt)
+            want = ref.pair_forces(x, v, w, r, inv_m, inv_i, keys, old, oxi, omk, par, dt, group)
         else:
             arrays = (walls.a, walls.b, walls.corner)
             xi, mk = nb.wall_forces(
-                x, v, w, r, inv_m, inv_i, arrays, wk, wold, wxi, wmk, par, dt, f, tq, fd, td, en
+                x, v, w, r, inv_m, inv_i, arrays, wk, wold, wxi, wmk, par, group, dt, f, tq,
+                fd, td, en,
+            )  # fmt: skip
+            want = ref.wall_forces(
+                x, v, w, r, inv_m, inv_i, walls, wk, wold, wxi, wmk, par, dt, group
             )
-            want = ref.wall_forces(x, v, w, r, inv_m, inv_i, walls, wk, wold, wxi, wmk, par, dt)
         for got, exp in zip((f, tq, fd, td, xi, mk, en), want, strict=True):
             _agree(got, exp)
-        assert en[0] > 0  # some contacts slide or roll at their limit
+        # some contacts slide or roll at their limit (the random springs of the layered
+        # scene, beyond the soft group's limits, give a slip work of either sign)
+        assert en[0] > 0 if not layered else en[0] != 0
+
+
+def test_mixed_pair_is_the_two_discs_in_series():
+    """PFC2D: each disc a spring 2tE*; two of one rock in series give tE* (k_n of the group),
+    a hard–soft pair 2k_a k_b/(k_a + k_b); the friction the smaller one."""
+    a, b = ContactParams(kn=51e9, friction=1.0, kt_ratio=1.0), ContactParams(kn=2.5e9, friction=0.2)
+    row = pair_row(a, b)
+    assert row[0] == pytest.approx(1.0 / (1 / (2 * 51e9) + 1 / (2 * 2.5e9)), rel=1e-14)
+    assert row[4] == 0.2
+    np.testing.assert_allclose(pair_row(a, a), a.array(), rtol=1e-15)
+    np.testing.assert_array_equal(pair_table([a, b])[1, 1], b.array())
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

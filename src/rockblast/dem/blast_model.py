@@ -19,8 +19,14 @@ Steps of :func:`build`:
 5. local damping is set to ``blast_damping`` (ASSUMED 0: the waves are not damped, the
    dashpots take them at the boundary) and the hole loads are added.
 
-Not built: two layers of different rock (the contact stiffness k_n is one number for the
-whole system in the kernels; a soft layer would need per-pair k_n).
+Layers (``layers``, a list of :class:`Layer`: horizontal bands of rock, each with its own
+micro-parameters, density and macroscopic E, ν): the block is packed once (with ``params``,
+ASSUMED: one packing for all, as a PFC specimen is generated once and then given its
+groups' properties), each disc takes the layer its centre lies in (its contact group,
+rockblast.dem.state.pair_table: a soft–hard contact is the two discs' springs in series),
+its layer's density, and the bonds their layer's parameters (across the interface the
+weaker layer's: rockblast.dem.bonded.make_layered_bonds); the dashpots of each layer's
+outer discs take its layer's ρ, c_p, c_s.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds
+from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds, make_layered_bonds
 from rockblast.dem.expansion import HoleExpansion, HolePressure, carve
 from rockblast.dem.measure import average_stresses, radial_hoop
 from rockblast.dem.servo import ServoBox, settle
@@ -58,6 +64,40 @@ class Hole:
             raise InputError("method", self.method, 'must be "expansion" or "pressure"')
 
 
+@dataclass(frozen=True)
+class Layer:
+    """A horizontal band ``bottom`` ≤ y < ``top`` (m) of rock with micro-parameters
+    ``params`` (BondParams), disc ``density`` (kg/m³) and the macroscopic ``modulus``,
+    ``poisson`` of its assembly (for its dashpots)."""
+
+    bottom: float
+    top: float
+    params: BondParams
+    density: float
+    modulus: float
+    poisson: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.bottom) and math.isfinite(self.top) and self.top > self.bottom):
+            raise InputError("layers", (self.bottom, self.top), "a layer needs top > bottom")
+        for name in ("density", "modulus"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise InputError(name, v, "must be positive")
+        if not (0.0 <= self.poisson < 0.5):
+            raise InputError("poisson", self.poisson, "must be in [0, 0.5)")
+
+
+def layer_of(y, layers) -> np.ndarray:
+    """The index of the layer holding each height ``y`` (a point above the top layer
+    belongs to it, below the bottom one to that; the layers must tile without gaps)."""
+    y = np.asarray(y, float)
+    bottoms = np.array([lay.bottom for lay in layers])
+    order = np.argsort(bottoms)
+    k = np.clip(np.searchsorted(bottoms[order], y, side="right") - 1, 0, len(layers) - 1)
+    return order[k].astype(np.int64)
+
+
 @dataclass
 class BlastModel:
     """The built model: ``system`` (a BondedDEMSystem carrying the loads), the hole loads
@@ -75,6 +115,7 @@ class BlastModel:
     servo_steps: int
     width: float
     height: float
+    layers: tuple = ()
 
     def record(self, duration, points, radius, center=None, every=5) -> dict:
         """Run for ``duration`` (s), every ``every`` steps the average stress in circles
@@ -113,13 +154,15 @@ def _copy(b: Bonds) -> Bonds:
 
 def build(width, height, params: BondParams, density, r_min, r_max, holes, modulus, poisson,
           in_situ=5e6, porosity=0.16, seed=0, sigma0=1e6, blast_damping=0.0, xi=1.0, eta=1.0,
-          specimen=None) -> BlastModel:  # fmt: skip
+          specimen=None, layers=None) -> BlastModel:  # fmt: skip
     """The model of the module docstring. ``params`` the rock's micro-parameters (with
     the packing's local damping for the servo stage), ``density`` the discs' solid
     density, ``holes`` a list of :class:`Hole`, ``modulus`` and ``poisson`` the assembly's
     macroscopic E, ν (a uniaxial test, rockblast.dem.material_test) for the dashpots,
     ``in_situ`` the isotropic stress (Pa; a pair for σ_h, σ_v); ``specimen`` an already
-    packed one (rockblast.dem.specimen.Specimen of the same box) to reuse."""
+    packed one (rockblast.dem.specimen.Specimen of the same box) to reuse; ``layers`` a
+    list of :class:`Layer` (module docstring; ``density``, ``modulus``, ``poisson`` are
+    then the layers', ``params`` packs the block and sets the servo stage's damping)."""
     if not holes:
         raise InputError("holes", holes, "a blast model needs at least one hole")
     for h in holes:
@@ -129,23 +172,44 @@ def build(width, height, params: BondParams, density, r_min, r_max, holes, modul
     sp = specimen or pack(width, height, r_min, r_max, porosity, density, params, seed=seed,
                           sigma0=sigma0)  # fmt: skip
     state, bonds = sp.state, _copy(sp.bonds)
+    layers = list(layers or [])
+    lp = [lay.params for lay in layers] or None
+    if layers:
+        group = layer_of(state.x[:, 1], layers)
+        dens = np.array([lay.density for lay in layers])[group]
+        state = discs(state.x, state.r, dens, group=group)
+        bonds = make_layered_bonds(state.r, bonds.pair, group, lp)
     bulk = float(np.sum(state.mass)) / (width * height)
     blast = []
     for h in holes:
         state, bonds, bx, br = carve(state, bonds, h.center, h.radius)
         blast.append((bx, br))
-    st = discs(state.x.copy(), state.r, state.mass / (math.pi * state.r**2))
-    kn, thick = params.contact().kn, params.thickness
+    st = discs(state.x.copy(), state.r, state.mass / (math.pi * state.r**2), group=state.group)
+    thick = params.thickness
+    kn = max(p.contact().kn for p in (lp or [params]))
     servo = ServoBox((0.0, width, 0.0, height), in_situ, kn, thickness=thick)
-    system = BondedDEMSystem(st, params, bonds=bonds, gravity=(0.0, 0.0), loads=[servo])
+    system = BondedDEMSystem(st, params, bonds=bonds, gravity=(0.0, 0.0), loads=[servo],
+                             layers=lp)  # fmt: skip
     steps = settle(system, servo)
-    idx, force = servo.reaction(st.x, st.r)
-    cp, cs = wave_speeds(modulus, poisson, bulk)
+    idx, force = servo.reaction(st.x, st.r, kn=system.disc_kn())
     oi, on, ol = outer_discs(st.x, st.r)
-    boundary = [
-        ConstantForces(idx, force),
-        ViscousBoundary(oi, on, bulk, cp, cs, length=ol, thickness=thick, xi=xi, eta=eta),
-    ]
+    boundary = [ConstantForces(idx, force)]
+    if not layers:
+        cp, cs = wave_speeds(modulus, poisson, bulk)
+        boundary.append(
+            ViscousBoundary(oi, on, bulk, cp, cs, length=ol, thickness=thick, xi=xi, eta=eta)
+        )
+    else:
+        cp, cs, bulk = np.zeros(len(layers)), np.zeros(len(layers)), np.zeros(len(layers))
+        for g, lay in enumerate(layers):
+            own = st.group == g
+            area = width * (min(lay.top, height) - max(lay.bottom, 0.0))
+            bulk[g] = float(np.sum(st.mass[own])) / area
+            cp[g], cs[g] = wave_speeds(lay.modulus, lay.poisson, bulk[g])
+            k = own[oi]
+            if k.any():
+                boundary.append(ViscousBoundary(oi[k], on[k], bulk[g], cp[g], cs[g], length=ol[k],
+                                                thickness=thick, xi=xi, eta=eta))  # fmt: skip
     loads = []
     for h, (bx, br) in zip(holes, blast, strict=True):
         if h.method == "expansion":
@@ -154,9 +218,9 @@ def build(width, height, params: BondParams, density, r_min, r_max, holes, modul
             loads.append(HolePressure(h.center, h.radius, h.history, h.delay, thick))
     blast_params = replace(params, local_damping=blast_damping)
     final = BondedDEMSystem(st, blast_params, bonds=system.bonds, gravity=(0.0, 0.0),
-                            loads=boundary + loads)  # fmt: skip
+                            loads=boundary + loads, layers=lp)  # fmt: skip
     return BlastModel(final, loads, boundary, cp, cs, bulk, servo.sigma.copy(), steps,
-                      width, height)  # fmt: skip
+                      width, height, tuple(layers))  # fmt: skip
 
 
 def attenuation(pressure, r, a, poisson, zone="wave"):
@@ -184,4 +248,4 @@ def kirsch(s0, a, r, theta=0.0, k=1.0):
     return sr, st
 
 
-__all__ = ["BlastModel", "Hole", "attenuation", "build", "kirsch"]
+__all__ = ["BlastModel", "Hole", "Layer", "layer_of", "attenuation", "build", "kirsch"]

@@ -16,20 +16,23 @@ from rockblast.dem.kernels import _lower, find_pairs, find_wall_contacts, pair_f
 
 
 @njit(cache=True)
-def opened_energy(old_keys, old_xi, keys, kt):
-    """½k_t Σ ξ² of the contacts in ``old_keys`` that are not in the sorted ``keys``."""
+def opened_energy(old_keys, old_xi, keys, par, group, div, wall):
+    """½ Σ k_t ξ² of the contacts in ``old_keys`` that are not in the sorted ``keys``; a key
+    is i·div + j (``wall``: j a wall, the disc's own k_t), k_t = par[g_i, g_j, 1]."""
     out = 0.0
     for c in range(old_keys.size):
         s = _lower(keys, old_keys[c])
         if s == keys.size or keys[s] != old_keys[c]:
-            out += old_xi[c] * old_xi[c]
-    return 0.5 * kt * out
+            i = old_keys[c] // div
+            j = i if wall else old_keys[c] % div
+            out += par[group[i], group[j], 1] * old_xi[c] * old_xi[c]
+    return 0.5 * out
 
 
 @njit(cache=True)
 def advance_bonded(
-    nsteps, dt, time, st, inv_m, inv_i, mass, t_start, fixed, r, drag, cell, g, par, walls,
-    hist, bonds, alpha_local, damped, en,
+    nsteps, dt, time, st, inv_m, inv_i, mass, t_start, fixed, r, drag, cell, g, par, group,
+    walls, hist, bonds, alpha_local, damped, en,
 ):  # fmt: skip
     """``st`` = (x, v, w, theta, acc, alpha, fd, td), updated in place; ``walls`` = (a, b,
     corner, before, after); ``hist`` = (pairs, ξ, M_k, wall keys, ξ, M_k); ``bonds`` =
@@ -43,7 +46,6 @@ def advance_bonded(
     pair, force, geo, strength = bonds
     n = x.shape[0]
     nwall = a.shape[0] + corner.shape[0]
-    kt = par[1]
     active = np.zeros(n, np.uint8)
     moving = np.zeros(n, np.bool_)
     rot = inv_i > 0.0
@@ -70,17 +72,17 @@ def advance_bonded(
         keys = find_pairs(x, r, active, cell)
         lost = 0.0
         new_xi, pmk = pair_forces(
-            x, v, w, r, inv_m, inv_i, keys, pk, pxi, pmk, par, dt, f, tq, fd, td, e2
+            x, v, w, r, inv_m, inv_i, keys, pk, pxi, pmk, par, group, dt, f, tq, fd, td, e2
         )
-        lost += opened_energy(pk, pxi, keys, kt)
+        lost += opened_energy(pk, pxi, keys, par, group, n, False)
         pk, pxi = keys, new_xi
         if nwall:
             keys = find_wall_contacts(x, r, active, a, b, corner, before, after)
             new_xi, wmk = wall_forces(
-                x, v, w, r, inv_m, inv_i, (a, b, corner), keys, wk, wxi, wmk, par, dt, f, tq,
-                fd, td, e2,
+                x, v, w, r, inv_m, inv_i, (a, b, corner), keys, wk, wxi, wmk, par, group, dt, f,
+                tq, fd, td, e2,
             )  # fmt: skip
-            lost += opened_energy(wk, wxi, keys, kt)
+            lost += opened_energy(wk, wxi, keys, par, group, nwall, True)
             wk, wxi = keys, new_xi
         for i in range(n):
             if moving[i] and drag[i] > 0.0:

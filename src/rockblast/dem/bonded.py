@@ -107,6 +107,23 @@ def make_bonds(r, pair, params: BondParams) -> Bonds:
     return Bonds(pair, np.zeros((pair.shape[0], 3)), geo, strength)
 
 
+def make_layered_bonds(r, pair, group, layers) -> Bonds:
+    """Unloaded bonds on ``pair`` of a layered rock: a bond within one group gets its
+    group's BondParams (``layers[g]``); a bond across two groups the weaker one's (the
+    smaller bond modulus; ASSUMED: an interface no stronger nor stiffer than its weaker
+    rock, for want of interface micro-parameters in cases.md §4)."""
+    pair = np.ascontiguousarray(np.sort(np.asarray(pair, np.int64).reshape(-1, 2), axis=1))
+    group = np.asarray(group, np.int64)
+    gi, gj = group[pair[:, 0]], group[pair[:, 1]]
+    modulus = np.array([p.bond_modulus for p in layers])
+    owner = np.where(modulus[gi] <= modulus[gj], gi, gj)
+    parts = [make_bonds(r, pair[owner == g], p) for g, p in enumerate(layers)]
+    order = np.argsort(np.concatenate([np.flatnonzero(owner == g) for g in range(len(layers))]))
+    cat = {k: np.concatenate([getattr(b, k) for b in parts])[order]
+           for k in ("pair", "force", "geo", "strength")}  # fmt: skip
+    return Bonds(**{k: np.ascontiguousarray(v) for k, v in cat.items()})
+
+
 def bond_pairs(x, r, gap=1e-3) -> np.ndarray:
     """Pairs (i < j) of discs in contact or with a gap up to ``gap`` × the smaller radius:
     where P&C install bonds (their installation gap, ASSUMED 10⁻³ r here)."""
@@ -142,37 +159,63 @@ class BondedDEMSystem(DEMSystem):
     """Discs ``state`` with the contacts and local damping of ``params`` (a BondParams)
     and ``bonds`` (a Bonds; default: bonds on every pair :func:`bond_pairs` finds);
     ``undamped`` masks discs exempt from local damping; ``check``: refuse a degenerate
-    packing (:func:`check_packing`; off while a packing is being made)."""
+    packing (:func:`check_packing`; off while a packing is being made); ``layers`` the
+    BondParams of each contact group of a layered rock (``state.group`` indexes it; default
+    ``[params]``): their contacts go to the kernels' table (rockblast.dem.state.pair_table),
+    the bonds carry their own stiffness and strength (:func:`make_layered_bonds`); local
+    damping is ``params``'s for all."""
 
     # no dashpots: the contacts' tangential springs take the drift velocity v½, the step's
     # real displacement (with vⁿ⁺¹ predicted, a sticking spring loses energy every step)
     predict_velocity = False
 
     def __init__(
-        self, state, params: BondParams, bonds=None, walls=None, undamped=None, check=True, **kw
-    ):
+        self, state, params: BondParams, bonds=None, walls=None, undamped=None, check=True,
+        layers=None, **kw,
+    ):  # fmt: skip
         if check:
             check_packing(state.x, state.r)
         self.bond_params = params
+        self.layers = [params] if layers is None else list(layers)
         # discs exempt from local damping (driven platens, whose reaction is measured)
         self.damped = np.ones(state.n, bool) if undamped is None else ~np.asarray(undamped, bool)
-        self.bonds = (
-            make_bonds(state.r, bond_pairs(state.x, state.r), params) if bonds is None else bonds
-        )
+        if bonds is None:
+            pairs = bond_pairs(state.x, state.r)
+            bonds = (
+                make_bonds(state.r, pairs, params)
+                if layers is None
+                else make_layered_bonds(state.r, pairs, state.group, self.layers)
+            )
+        self.bonds = bonds
         self.alpha_local = float(params.local_damping)
         self.bond_stored = 0.0
         self.released = 0.0
         self.breaks = {k: [] for k in ("i", "j", "time", "kind", "fn", "fs", "mb")}
         self._springs = None
-        super().__init__(state, params.contact(), walls, **kw)
+        groups = None if layers is None else [p.contact() for p in self.layers]
+        first = params.contact() if groups is None else groups[0]
+        super().__init__(state, first, walls, groups=groups, **kw)
 
     def stable_dt(self) -> float:
         """PFC's rule dt = min(√(m/k_tran), √(I/k_rot)) × DT_SAFETY (Itasca, PFC 5.0
         documentation, 'Timestep determination'): k_tran the sum over a disc's bonds of
         k̄nA + k̄sA plus, for the contacts that may form, max(bonds, 4) × (k_n + k_s);
-        k_rot the bonds' k̄nI + (k̄sA + k_s)a² (a = r)."""
-        s, b, p = self.state, self.bonds, self.params
-        kc = p.kn * (1.0 + p.kt_ratio)
+        k_rot the bonds' k̄nI + (k̄sA + k_s)a² (a = r). With loads (a blast model, stepped
+        one by one) it is kept until a bond breaks (a broken bond only lengthens it: the
+        kept step stays stable)."""
+        if not self.loads:
+            return self._stable_dt()
+        key = (self.bonds.n, self.state.n)
+        if getattr(self, "_dt_key", None) == key:
+            return self._dt_kept
+        self._dt_key, self._dt_kept = key, self._stable_dt()
+        return self._dt_kept
+
+    def _stable_dt(self) -> float:
+        s, b = self.state, self.bonds
+        row = self._par[s.group]  # (n, G, 7): each disc's contacts with every group
+        kn, kt = row[:, :, 0].max(axis=1), row[:, :, 1].max(axis=1)
+        kc = kn + kt
         cnt = np.zeros(s.n)
         ktr = np.zeros(s.n)
         krot = np.zeros(s.n)
@@ -181,11 +224,9 @@ class BondedDEMSystem(DEMSystem):
             ii = b.pair[:, side]
             np.add.at(cnt, ii, 1.0)
             np.add.at(ktr, ii, (g[:, 0] + g[:, 1]) * g[:, 2])
-            np.add.at(
-                krot, ii, g[:, 0] * g[:, 3] + (g[:, 1] * g[:, 2] + p.kn * p.kt_ratio) * s.r[ii] ** 2
-            )
+            np.add.at(krot, ii, g[:, 0] * g[:, 3] + (g[:, 1] * g[:, 2] + kt[ii]) * s.r[ii] ** 2)
         ktr += np.maximum(cnt, 4.0) * kc
-        krot += 4.0 * p.kn * p.kt_ratio * s.r**2
+        krot += 4.0 * kt * s.r**2
         free = ~s.fixed
         if not free.any():
             return np.inf
@@ -202,9 +243,9 @@ class BondedDEMSystem(DEMSystem):
         contact law drops their history, so it is booked with the friction (ASSUMED: a
         spring of at most (μ f_n)²/2k_t, f_n → 0 as the contact opens; docs/dem.md)."""
         keys, xi, wkeys, wxi = self._springs
-        kt = self.params.kn * self.params.kt_ratio
-        out = bond_loop.opened_energy(keys, xi, self.pairs, kt)
-        return out + bond_loop.opened_energy(wkeys, wxi, self.wall_keys, kt)
+        par, g, nw = self._par, self.state.group, self.walls.n
+        out = bond_loop.opened_energy(keys, xi, self.pairs, par, g, self.state.n, False)
+        return out + bond_loop.opened_energy(wkeys, wxi, self.wall_keys, par, g, max(nw, 1), True)
 
     def _more_forces(self, dt, f, tq, fd, td, v, w) -> None:
         s, b = self.state, self.bonds
@@ -263,8 +304,8 @@ class BondedDEMSystem(DEMSystem):
             hist += (self.wall_keys, self.wall_xi, self.wall_mk)
             self.time, hist, done, status = bond_loop.advance_bonded(
                 left, float(dt), self.time, st, self._inv_m, self._inv_i, s.mass, s.t_start,
-                s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, walls, hist,
-                (b.pair, b.force, b.geo, b.strength), self.alpha_local, self.damped, en,
+                s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, s.group, walls,
+                hist, (b.pair, b.force, b.geo, b.strength), self.alpha_local, self.damped, en,
             )  # fmt: skip
             self.pairs, self.pair_xi, self.pair_mk = hist[:3]
             self.wall_keys, self.wall_xi, self.wall_mk = hist[3:]
@@ -294,6 +335,8 @@ class BondedDEMSystem(DEMSystem):
         out.update({f"bond_{k}": getattr(self.bonds, k).copy() for k in self._BOND})
         out.update(bond_stored=self.bond_stored, released=self.released)
         out["breaks"] = {k: list(v) for k, v in self.breaks.items()}
+        if self.breaks["kind"]:  # strings as a string array (a checkpoint tree stores it)
+            out["breaks"]["kind"] = np.array(self.breaks["kind"], dtype=str)
         return out
 
     def set_state(self, state: dict) -> None:
@@ -302,3 +345,4 @@ class BondedDEMSystem(DEMSystem):
             setattr(self.bonds, k, np.array(state[f"bond_{k}"]))
         self.bond_stored, self.released = float(state["bond_stored"]), float(state["released"])
         self.breaks = {k: list(v) for k, v in state["breaks"].items()}
+        self.breaks["kind"] = [str(k) for k in self.breaks["kind"]]

@@ -100,14 +100,18 @@ def carve(state: DiscState, bonds: Bonds, center, radius):
     ok = keep[bonds.pair[:, 0]] & keep[bonds.pair[:, 1]]
     b = Bonds(new[bonds.pair[ok]], bonds.force[ok].copy(), bonds.geo[ok].copy(),
               bonds.strength[ok].copy())  # fmt: skip
-    fields = ("x", "v", "r", "mass", "inertia", "w", "theta", "fixed", "rotates", "t_start")
+    fields = ("x", "v", "r", "mass", "inertia", "w", "theta", "fixed", "rotates", "t_start",
+              "group")  # fmt: skip
     rock = DiscState(**{k: getattr(state, k)[keep].copy() for k in fields},
                      drag=state.drag[keep].copy())  # fmt: skip
     return rock, b, state.x[inside].copy(), state.r[inside].copy()
 
 
 class _Hole:
-    """Centre, radius, history, delay and thickness shared by the two hole loads."""
+    """Centre, radius, history, delay and thickness shared by the two hole loads;
+    ``first`` the first time the hole pushed the rock (NaN before; a record, resumed)."""
+
+    book = "expansion"  # the energy books' entry of its work (rockblast.simulation.books)
 
     def __init__(self, center, radius, history, delay=0.0, thickness=1.0):
         self.center = np.asarray(center, float).reshape(2)
@@ -119,6 +123,11 @@ class _Hole:
             raise InputError("delay", delay, "must be ≥ 0")
         self.delay = float(delay)
         self.thickness = _positive("thickness", thickness)
+        self.first = math.nan
+
+    def _pushed(self, t: float) -> None:
+        if math.isnan(self.first):
+            self.first = float(t)
 
     def pressure(self, t: float) -> float:
         """P(t − Δt), 0 before the delay."""
@@ -132,12 +141,12 @@ class _Hole:
         d = x - self.center
         return np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) < self.radius + reach + r)
 
-    # stateless: the hole's geometry is fixed and P(t) a pure function
+    # the hole's geometry is fixed and P(t) a pure function: only the record is state
     def get_state(self) -> dict:
-        return {}
+        return {"first": self.first}
 
     def set_state(self, state: dict) -> None:
-        """Nothing to restore."""
+        self.first = float(state.get("first", math.nan))
 
 
 class HoleExpansion(_Hole):
@@ -169,7 +178,8 @@ class HoleExpansion(_Hole):
     def solve(self, g, c, kn, target) -> float:
         """The δ with kn Σ max(δ − g, 0) c = ``target`` (the first root; F is piecewise
         linear, its value at the sorted breakpoints g_k is kn (g_k C_k − S_k), C and S the
-        running sums of c and g c)."""
+        running sums of c and g c). Rock discs of several stiffnesses k_j: c_j k_j/kn for
+        c (the blast particle takes the rock disc's own k_n, ASSUMED)."""
         g, c = g.ravel(), c.ravel()
         order = np.argsort(g)
         gs, cs = g[order], c[order]
@@ -187,17 +197,25 @@ class HoleExpansion(_Hole):
         if p <= 0.0:
             self.delta = 0.0
             return
-        s, kn = system.state, system.params.kn
+        s, kd = system.state, system.disc_kn()
+        near = self._near(s.x, s.r, self.radius)
+        if near.size == 0:  # the rock has left the hole's reach: the gas no longer holds it
+            self.delta = 0.0
+            return
+        kn = float(kd[near].mean())  # the rock around the hole
         reach = pfc_increment(self.blast_r.max(), p, kn, self.thickness)
         j, n, g, c = self._pairs(s.x, s.r, float(reach) if self.mode == "pfc" else self.radius)
+        kj = kd[j][None, :]  # each rock disc's own k_n (one value in a one-rock model)
         if self.mode == "matched":
-            self.delta = self.solve(g, c, kn, self.target(t))
+            self.delta = self.solve(g, c * kj / kn, kn, self.target(t))
             delta = np.full(self.blast_r.size, self.delta)
         else:
             delta = pfc_increment(self.blast_r, p, kn, self.thickness)
             self.delta = float(delta.max())
-        f = kn * np.maximum(delta[:, None] - g, 0.0)  # (blast, rock)
+        f = kj * np.maximum(delta[:, None] - g, 0.0)  # (blast, rock)
         np.add.at(out, j, np.sum(f[..., None] * n, axis=0))
+        if np.any(f > 0.0):
+            self._pushed(t)
 
 
 class HolePressure(_Hole):
@@ -232,6 +250,8 @@ class HolePressure(_Hole):
         ok = own >= 0
         arc = p * self.thickness * self.radius * (2.0 * math.pi / self.u.shape[0])
         np.add.at(out, own[ok], arc * self.u[ok])
+        if ok.any():
+            self._pushed(t)
 
 
 def radial_force(center, x, force) -> float:

@@ -16,7 +16,10 @@ Contacts carry history (tangential spring ξ, rolling spring M_k) under a key: i
 pairs (i < j), i·n_w + w for walls; keys are kept sorted, so the previous step's history of
 a contact is found by binary search, and a contact that opened loses it.
 
-``par`` = (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r); ``en`` accumulates [0] the work dissipated by
+``par`` is a table (G, G, 7) of rows (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r) for the contact of
+a disc of contact group g_i with one of group g_j (``group`` (n,) per disc; one group, G =
+1, is the plain case; a wall contact takes the disc's own row par[g_i, g_i]; the rows of
+two groups are rockblast.dem.state.pair_table's); ``en`` accumulates [0] the work dissipated by
 friction and rolling slip (rockblast.dem.contact) and [1] the stored spring energy; ``fd``,
 ``td`` receive the dashpots' share of the forces and torques (the system books their work,
 Σ F_d·v, with the velocities of the time step; rockblast.dem.system).
@@ -180,7 +183,7 @@ def _one_contact(nx, ny, delta, vx, vy, wi, wj, ai, aj, m_eff, i_r, r_eff, xi, m
 
 @njit(cache=True)
 def pair_forces(
-    x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, dt, f, tq, fd, td, en
+    x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, group, dt, f, tq, fd, td, en
 ):
     """Add the forces ``f`` (n, 2) and torques ``tq`` (n,) of the pair contacts ``keys``;
     returns their new (ξ, M_k)."""
@@ -213,7 +216,7 @@ def pair_forces(
             r[i] * r[j] / (r[i] + r[j]),
             _history(old_keys, old_xi, keys[c]),
             _history(old_keys, old_mk, keys[c]),
-            par,
+            par[group[i], group[j]],
             dt,
         )
         fn, ft, mr = out[0], out[1], out[2]
@@ -284,8 +287,9 @@ def _segment(px, py, a, b):
 
 @njit(cache=True)
 def wall_forces(
-    x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk, par, dt, f, tq, fd, td, en
-):
+    x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk, par, group, dt, f, tq, fd,
+    td, en,
+):  # fmt: skip
     """Add the forces and torques of the wall contacts ``keys``; returns new (ξ, M_k).
     ``walls`` = (a, b, corner) arrays of rockblast.dem.walls.Walls."""
     a, b, corner = walls
@@ -321,7 +325,7 @@ def wall_forces(
             r[i],
             _history(old_keys, old_xi, keys[c]),
             _history(old_keys, old_mk, keys[c]),
-            par,
+            par[group[i], group[i]],
             dt,
         )
         fn, ft, mr = out[0], out[1], out[2]

@@ -14,11 +14,13 @@ from rockblast.dem.kernels import find_pairs, find_wall_contacts, pair_forces, w
 
 @njit(cache=True)
 def advance(
-    nsteps, dt, time, st, inv_m, inv_i, t_start, fixed, r, drag, cell, g, par, walls, hist, en
-):
+    nsteps, dt, time, st, inv_m, inv_i, t_start, fixed, r, drag, cell, g, par, group, walls, hist,
+    en,
+):  # fmt: skip
     """``st`` = (x, v, w, theta, acc, alpha, fd, td), updated in place; ``walls`` = (a, b,
     corner, before, after); ``hist`` = (pairs, pair ξ, pair M_k, wall keys, wall ξ, wall
-    M_k); ``en`` = (dashpot work, slip work, stored), updated; ``drag`` = k·m per disc
+    M_k); ``par``, ``group`` the contact table and groups (rockblast.dem.kernels);
+    ``en`` = (dashpot work, slip work, stored), updated; ``drag`` = k·m per disc
     (the air drag force −½ k m |v| v). Returns (time, hist)."""
     x, v, w, theta, acc, alpha, fd, td = st
     a, b, corner, before, after = walls
@@ -54,14 +56,14 @@ def advance(
         e2 = np.zeros(2)
         keys = find_pairs(x, r, active, cell)
         pxi, pmk = pair_forces(
-            x, vp, wp, r, inv_m, inv_i, keys, pk, pxi, pmk, par, dt, f, tq, fd, td, e2
+            x, vp, wp, r, inv_m, inv_i, keys, pk, pxi, pmk, par, group, dt, f, tq, fd, td, e2
         )
         pk = keys
         if nwall:
             keys = find_wall_contacts(x, r, active, a, b, corner, before, after)
             wxi, wmk = wall_forces(
-                x, vp, wp, r, inv_m, inv_i, (a, b, corner), keys, wk, wxi, wmk, par, dt, f, tq,
-                fd, td, e2,
+                x, vp, wp, r, inv_m, inv_i, (a, b, corner), keys, wk, wxi, wmk, par, group, dt, f,
+                tq, fd, td, e2,
             )  # fmt: skip
             wk = keys
         for i in range(n):

@@ -38,29 +38,39 @@ def _history(old_keys, old_val, keys):
 def _contacts(n_, t_, delta, vrel, wi, wj, ai, aj, m_eff, i_r, r_eff, xi, mk, par, dt):
     vs = vrel - (ai * wi + aj * wj)[:, None] * t_
     vn, vt = np.sum(vs * n_, axis=1), np.sum(vs * t_, axis=1)
-    kn = par[KN_C]
-    cn = law.damping_from_restitution(par[E], m_eff, kn)
+    p = par.T  # par (k, 7): each contact's row of the table
+    kn = p[KN_C]
+    cn = law.damping_from_restitution(p[E], m_eff, kn)
     fn, dn = law.normal_force(delta, vn, kn, cn)
-    ft, xi2, w_t, dtn = law.tangential_force(xi, vt, dt, par[KT], par[CT] * cn, par[MU], fn)
-    stored = 0.5 * kn * delta**2 + 0.5 * par[KT] * xi2**2
+    ft, xi2, w_t, dtn = law.tangential_force(xi, vt, dt, p[KT], p[CT] * cn, p[MU], fn)
+    stored = 0.5 * kn * delta**2 + 0.5 * p[KT] * xi2**2
     mr, mk2 = np.zeros_like(fn), np.zeros_like(fn)
     w_r, dr = np.zeros_like(fn), np.zeros_like(fn)
-    roll = (i_r > 0) & (par[MUR] > 0)
+    roll = (i_r > 0) & (p[MUR] > 0)
     if np.any(roll):
-        kr = law.rolling_stiffness(kn, par[MUR], r_eff[roll])
-        cr = law.rolling_damping(par[ETAR], kr, i_r[roll])
-        out = law.rolling_torque(
-            mk[roll], (wi - wj)[roll], dt, kr, cr, par[MUR], r_eff[roll], fn[roll]
-        )
+        mur = p[MUR][roll]
+        kr = law.rolling_stiffness(kn[roll], mur, r_eff[roll])
+        cr = law.rolling_damping(p[ETAR][roll], kr, i_r[roll])
+        out = law.rolling_torque(mk[roll], (wi - wj)[roll], dt, kr, cr, mur, r_eff[roll], fn[roll])
         mr[roll], mk2[roll], w_r[roll], dr[roll] = out
         stored[roll] += 0.5 * mk2[roll] ** 2 / kr
     en = np.array([np.sum(w_t + w_r), np.sum(stored)])
     return fn, ft, mr, xi2, mk2, (dn, dtn, dr), en
 
 
-def pair_forces(x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, dt):
+def _table(par, group, n):
+    """The kernels' contact table (G, G, 7) and groups (n,): a plain row (7,) is one group."""
+    par = np.asarray(par, float)
+    if par.ndim == 1:
+        par = par[None, None, :]
+    return par, (np.zeros(n, np.int64) if group is None else np.asarray(group, np.int64))
+
+
+def pair_forces(x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, dt, group=None):
     """(forces (n, 2), torques (n,), dashpot forces and torques, ξ, M_k, energy (2,)) of
-    the pair contacts ``keys``."""
+    the pair contacts ``keys``; ``par`` a row (7,) or the table (G, G, 7) with the discs'
+    ``group``."""
+    par, group = _table(par, group, x.shape[0])
     n = x.shape[0]
     i, j = keys // n, keys % n
     keep = inv_m[i] + inv_m[j] > 0
@@ -88,7 +98,7 @@ def pair_forces(x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, d
         r[i] * r[j] / (r[i] + r[j]),
         _history(old_keys, old_xi, keys[k]),
         _history(old_keys, old_mk, keys[k]),
-        par,
+        par[group[i], group[j]],
         dt,
     )
     force = fn[:, None] * nn + ft[:, None] * tt
@@ -126,8 +136,11 @@ def find_wall_contacts(x, r, active, walls):
     return np.sort(ii * walls.n + ww)
 
 
-def wall_forces(x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk, par, dt):
-    """(forces, torques, dashpot forces and torques, ξ, M_k, energy) of the wall contacts."""
+def wall_forces(x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk, par, dt,
+                group=None):  # fmt: skip
+    """(forces, torques, dashpot forces and torques, ξ, M_k, energy) of the wall contacts
+    (each disc's own row of the table, par[g_i, g_i])."""
+    par, group = _table(par, group, x.shape[0])
     n, m = x.shape[0], walls.a.shape[0]
     i, k = keys // walls.n, keys % walls.n
     keep = inv_m[i] > 0
@@ -161,7 +174,7 @@ def wall_forces(x, v, w, r, inv_m, inv_i, walls, keys, old_keys, old_xi, old_mk,
         r[i],
         _history(old_keys, old_xi, keys[c]),
         _history(old_keys, old_mk, keys[c]),
-        par,
+        par[group[i], group[i]],
         dt,
     )
     np.add.at(f, i, fn[:, None] * nn + ft[:, None] * tt)

@@ -12,9 +12,12 @@ the box side, t the thickness), and PFC's servo moves the wall inwards with
 41:1329–1364, §3.1 step 3): with N_c wall contacts, the stress change of one step is at
 most α times the error, α < 1 for stability (ASSUMED α = 0.5, PFC's usual choice);
 ``max_speed`` limits the wall speed besides (a fast wall sends a wave into the specimen).
-The gain uses the previous step's N_c (at least 1). Once settled, :meth:`reaction` gives
-the walls' forces on the discs, which rockblast.dem.viscous.ConstantForces keeps applying
-when the walls give way to a viscous boundary (rockblast.dem.blast_model).
+The gain uses the previous step's N_c (at least 1). In a layered rock each disc meets the
+wall with its own group's k_n (the system's ``disc_kn``) and the gain takes ``kn`` (give the
+stiffest: ASSUMED, the step then stays stable on the softer discs too). Once settled,
+:meth:`reaction` gives the walls' forces on the discs, which
+rockblast.dem.viscous.ConstantForces keeps applying when the walls give way to a viscous
+boundary (rockblast.dem.blast_model).
 """
 
 from __future__ import annotations
@@ -34,6 +37,8 @@ class ServoBox:
     """Servo walls at ``box`` = (x0, x1, y0, y1) holding ``target`` (Pa, compression
     positive; a number, or (σ_xx, σ_yy)) with the contact stiffness ``kn`` (N/m for the
     thickness); ``sigma`` the walls' last stresses (left, right, bottom, top)."""
+
+    book = "boundary"
 
     def __init__(self, box, target, kn, thickness=1.0, alpha=0.5, max_speed=1.0):
         self.pos = np.asarray(box, float).reshape(4).copy()
@@ -65,12 +70,14 @@ class ServoBox:
             p[0] - (x[:, 0] - r), (x[:, 0] + r) - p[1], p[2] - (x[:, 1] - r), (x[:, 1] + r) - p[3]
         ])  # fmt: skip
 
-    def reaction(self, x, r):
-        """The walls' forces on the discs now: (index, force (k, 2)), one row per disc."""
+    def reaction(self, x, r, kn=None):
+        """The walls' forces on the discs now: (index, force (k, 2)), one row per disc;
+        ``kn`` each disc's wall stiffness (default the box's)."""
         over = np.maximum(self._overlaps(x, r), 0.0)
+        k_d = self.kn if kn is None else np.asarray(kn, float)
         f = np.zeros((len(r), 2))
         for k in range(4):
-            f[:, _AXIS[k]] += _INWARD[k] * self.kn * over[:, k]
+            f[:, _AXIS[k]] += _INWARD[k] * k_d * over[:, k]
         idx = np.flatnonzero(np.any(over > 0, axis=1))
         return idx, f[idx]
 
@@ -86,7 +93,8 @@ class ServoBox:
         s = system.state
         over = self._overlaps(s.x, s.r)
         on = over > 0.0
-        force = self.kn * np.where(on, over, 0.0)
+        kd = self.kn if len(system.groups) == 1 else system.disc_kn()[:, None]
+        force = kd * np.where(on, over, 0.0)
         for k in range(4):
             out[:, _AXIS[k]] += _INWARD[k] * force[:, k]
         self.sigma = force.sum(axis=0) / (self.lengths() * self.thickness)

@@ -59,10 +59,11 @@ class ContactParams:
 @dataclass
 class DiscState:
     """Discs: centre ``x`` (n, 2), velocity ``v`` (n, 2), angular velocity ``w`` (n,)
-    (counter-clockwise), rotation ``theta``, radius ``r``, ``mass``, ``inertia``; ``fixed``
-    and ``rotates`` masks; ``t_start`` when each disc enters (s); ``drag`` the factor
-    k = ρ_air C_D S/m (1/m) of the air drag a = −½ k |v| v (rockblast.ballistics.fly's
-    model; 0: none)."""
+        (counter-clockwise), rotation ``theta``, radius ``r``, ``mass``, ``inertia``; ``fixed``
+        and ``rotates`` masks; ``t_start`` when each disc enters (s); ``drag`` the factor
+        k = ρ_air C_D S/m (1/m) of the air drag a = −½ k |v| v (rockblast.ballistics.fly's
+        model; 0: none); ``group`` the contact group of each disc (an index into the system's
+    contact parameters: a layered rock, rockblast.dem.kernels; 0 by default)."""
 
     x: np.ndarray
     v: np.ndarray
@@ -75,6 +76,7 @@ class DiscState:
     rotates: np.ndarray = None
     t_start: np.ndarray = None
     drag: np.ndarray = None
+    group: np.ndarray = None
 
     def __post_init__(self):
         n = np.asarray(self.r).size
@@ -83,6 +85,10 @@ class DiscState:
         for name, default in (("w", 0.0), ("theta", 0.0), ("t_start", -np.inf), ("drag", 0.0)):
             val = getattr(self, name)
             setattr(self, name, np.full(n, default) if val is None else np.array(val, float))
+        g = np.zeros(n, np.int64) if self.group is None else np.array(self.group, np.int64)
+        self.group = np.ascontiguousarray(g.reshape(n))
+        if np.any(self.group < 0):
+            raise InputError("group", int(self.group.min()), "contact groups are indices ≥ 0")
         self.fixed = np.zeros(n, bool) if self.fixed is None else np.array(self.fixed, bool)
         self.rotates = np.ones(n, bool) if self.rotates is None else np.array(self.rotates, bool)
         self.r, self.mass, self.inertia = (
@@ -102,6 +108,38 @@ class DiscState:
     @property
     def inv_inertia(self) -> np.ndarray:
         return np.where(self.fixed | ~self.rotates, 0.0, 1.0 / self.inertia)
+
+
+def pair_row(a: ContactParams, b: ContactParams) -> np.ndarray:
+    """The kernel row (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r) of a contact between discs of
+    two contact groups: each disc a spring of 2k_n (P&C's PFC2D discs, k_n = 2tE_c each,
+    rockblast.dem.bond.contact_stiffness) and the two in series, k = 2k_a k_b/(k_a + k_b)
+    for k_n and for k_t (the same law within a group: k_a); the smaller friction of the
+    two (PFC's rule for μ, Itasca PFC 5.0 documentation, "Linear Model": min(μ_a, μ_b));
+    e, c_t/c_n, μ_r, η_r of the first (ASSUMED: a layered rock's groups share them)."""
+    ra, rb = a.array(), b.array()
+    out = ra.copy()
+    for k in (0, 1):
+        out[k] = 2.0 * ra[k] * rb[k] / (ra[k] + rb[k])
+    out[4] = min(ra[4], rb[4])
+    return out
+
+
+def pair_table(params) -> np.ndarray:
+    """The kernels' contact table (G, G, 7) of the groups ``params`` (a ContactParams or
+    a sequence of them, one per group): the row of the group itself on the diagonal
+    (the same numbers as ``ContactParams.array()``), :func:`pair_row` off it."""
+    ps = [params] if isinstance(params, ContactParams) else list(params)
+    if not ps:
+        raise InputError("params", ps, "give at least one contact group")
+    g = len(ps)
+    out = np.zeros((g, g, 7))
+    for i in range(g):
+        out[i, i] = ps[i].array()
+        for j in range(g):
+            if j != i:
+                out[i, j] = pair_row(ps[i], ps[j])
+    return out
 
 
 def discs(x, r, density, v=None, **kw) -> DiscState:

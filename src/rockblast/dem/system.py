@@ -24,9 +24,9 @@ import numpy as np
 
 from rockblast.dem import kernels
 from rockblast.dem.loop import advance
-from rockblast.dem.state import ContactParams, DiscState
+from rockblast.dem.state import ContactParams, DiscState, pair_table
 from rockblast.dem.walls import Walls, empty
-from rockblast.errors import InstabilityError
+from rockblast.errors import InputError, InstabilityError
 
 DT_FRACTION = 1.0 / 25.0
 
@@ -48,6 +48,7 @@ class DEMSystem:
         time: float = 0.0,
         name: str = "dem",
         loads=(),
+        groups=None,
     ):
         self.name = name
         # external loads (rockblast.dem.expansion, .viscous, .servo): each adds forces at
@@ -63,7 +64,12 @@ class DEMSystem:
         self.dt_fraction = float(dt_fraction)
         self.time = float(time)
         self.step_count = 0
-        self._par = params.array()
+        # contact groups (a layered rock): ``groups`` a ContactParams per group, the discs'
+        # ``state.group`` indexing it; ``params`` is the first group's (rockblast.dem.kernels)
+        self.groups = [params] if groups is None else list(groups)
+        self._par = pair_table(self.groups)
+        if state.n and int(state.group.max()) >= len(self.groups):
+            raise InputError("group", int(state.group.max()), f"only {len(self.groups)} groups")
         self._inv_m = state.inv_mass
         self._inv_i = state.inv_inertia
         self._cell = kernels.cell_size(state.r)
@@ -93,7 +99,17 @@ class DEMSystem:
         if not free.any():
             return np.inf
         m = float(self.state.mass[free].min())
-        return self.dt_fraction * np.pi * np.sqrt(0.5 * m / self.params.kn)
+        return self.dt_fraction * np.pi * np.sqrt(0.5 * m / self.max_kn)
+
+    @property
+    def max_kn(self) -> float:
+        """The stiffest contact's k_n (N/m) of the contact table."""
+        return float(self._par[..., 0].max())
+
+    def disc_kn(self) -> np.ndarray:
+        """Each disc's k_n with a wall (its group's, par[g, g]) (n,)."""
+        g = self.state.group
+        return self._par[g, g, 0]
 
     def kick_drift(self, dt: float) -> None:
         s = self.state
@@ -125,7 +141,7 @@ class DEMSystem:
             keys = kernels.find_pairs(s.x, s.r, self._active, self._cell)
             self.pair_xi, self.pair_mk = kernels.pair_forces(
                 s.x, v, w_, s.r, self._inv_m, self._inv_i, keys, self.pairs,
-                self.pair_xi, self.pair_mk, self._par, dt, f, tq, fd, td, en,
+                self.pair_xi, self.pair_mk, self._par, s.group, dt, f, tq, fd, td, en,
             )  # fmt: skip
             self.pairs = keys
             if self.walls.n:
@@ -135,7 +151,8 @@ class DEMSystem:
                 )
                 self.wall_xi, self.wall_mk = kernels.wall_forces(
                     s.x, v, w_, s.r, self._inv_m, self._inv_i, self._wall_arrays, wk,
-                    self.wall_keys, self.wall_xi, self.wall_mk, self._par, dt, f, tq, fd, td, en,
+                    self.wall_keys, self.wall_xi, self.wall_mk, self._par, s.group, dt, f, tq, fd,
+                    td, en,
                 )  # fmt: skip
                 self.wall_keys = wk
             # air drag (a = −½ k |v| v) joins the dissipative forces booked with the dashpots
@@ -205,7 +222,8 @@ class DEMSystem:
         walls = (w.a, w.b, w.corner, w.before, w.after)
         self.time, hist = advance(
             int(nsteps), float(dt), self.time, st, self._inv_m, self._inv_i, s.t_start,
-            s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, walls, hist, en,
+            s.fixed, s.r, s.drag * s.mass, self._cell, self.gravity, self._par, s.group, walls,
+            hist, en,
         )  # fmt: skip
         self.pairs, self.pair_xi, self.pair_mk, self.wall_keys, self.wall_xi, self.wall_mk = hist
         self.dissipated[:] = en[:2]
@@ -222,7 +240,10 @@ class DEMSystem:
         s = self.state
         bad = ~(np.all(np.isfinite(s.x), axis=1) & np.all(np.isfinite(s.v), axis=1))
         if bad.any():
-            raise InstabilityError(f"DEM discs {np.flatnonzero(bad)[:10].tolist()}: non-finite")
+            idx = np.flatnonzero(bad)
+            raise InstabilityError(
+                self.time, self.step_count, idx.tolist(), [], "DEM discs with a non-finite state"
+            )
 
     def fields(self) -> dict[str, np.ndarray]:
         s = self.state
@@ -245,9 +266,9 @@ class DEMSystem:
         out.update(acc=self.acc.copy(), alpha=self.alpha.copy(), dissipated=self.dissipated.copy())
         out.update(fd=self.fd.copy(), td=self.td.copy())
         out.update(time=self.time, step_count=self.step_count, stored=self.stored, dt=self._dt)
-        if self.loads:
-            out["loads"] = [load.get_state() for load in self.loads]
-            out["load_f"] = [a.copy() for a in self._load_f]
+        if self.loads:  # keyed by position: a checkpoint tree stores dicts, not lists of them
+            out["loads"] = {str(k): load.get_state() for k, load in enumerate(self.loads)}
+            out["load_f"] = {str(k): a.copy() for k, a in enumerate(self._load_f)}
             out["load_work"] = self.load_work.copy()
         return out
 
@@ -261,10 +282,13 @@ class DEMSystem:
         self.dissipated = np.array(state["dissipated"], float)
         self.time, self.step_count = float(state["time"]), int(state["step_count"])
         self.stored, self._dt = float(state["stored"]), float(state["dt"])
-        for load, ls in zip(self.loads, state.get("loads", []), strict=True):
-            load.set_state(ls)
+        saved = state.get("loads", {})
+        for k, load in enumerate(self.loads):
+            load.set_state(saved[str(k)] if isinstance(saved, dict) else saved[k])
         if self.loads:
-            self._load_f = [np.array(a, float) for a in state["load_f"]]
+            lf = state["load_f"]
+            lf = [lf[str(k)] for k in range(len(self.loads))] if isinstance(lf, dict) else lf
+            self._load_f = [np.array(a, float) for a in lf]
             self.load_work = np.array(state["load_work"], float)
         self._flags(self.time)
 

@@ -79,6 +79,8 @@ class ViscousBoundary:
     correction factors; ``thickness`` t. The energy the dashpots took is minus the work
     the system books for this load (``system.load_work``)."""
 
+    book = "boundary"  # the energy books' entry of its work (rockblast.simulation.books)
+
     def __init__(self, index, normal, density, cp, cs, length=None, thickness=1.0, xi=1.0,
                  eta=1.0):  # fmt: skip
         self.index = np.asarray(index, np.int64).ravel()
@@ -118,6 +120,8 @@ class ViscousBoundary:
 class ConstantForces:
     """Constant forces ``force`` (k, 2) on the discs ``index`` (repeats allowed): the
     reaction of walls that were removed, so that a boundary keeps its in-situ stress."""
+
+    book = "boundary"
 
     def __init__(self, index, force):
         self.index = np.asarray(index, np.int64).ravel()
