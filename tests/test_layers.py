@@ -21,7 +21,7 @@ ALLOWED = {
     "fem": BASE | {"materials"},  # SPH and FEM share the material table, not each other
     "simulation": BASE | {"materials", "sph", "fem"},
     "run": BASE | {"io"},
-    "assembly": BASE | {"design", "materials", "empirical", "sph", "fem", "simulation"},
+    "assembly": BASE | {"design", "materials", "empirical", "sph", "fem", "simulation", "dem"},
     "analysis": BASE | {"ballistics", "empirical", "materials", "dem"},
     "verification": BASE
     | {"materials", "empirical", "analysis", "assembly", "sph", "fem", "simulation", "run"},

@@ -2,6 +2,11 @@
 systems stepped by the run loop to the hand-off), analyse (hand-off, flight, pile, face
 response, energy, fragmentation), report.
 
+A section design (rockblast.design.section: a plane section of bonded-particle rock, the
+DEM) goes through the same stages: build (assembly.section: the bonded DEM case), simulate
+(its DEM system stepped by the same run loop, its energy books recorded every step by
+simulation.books), analyse (analysis.bonded: bond breaks, cracks, fragments), report.
+
 This is the single setup path that ``rockblast run``, the sweeps, calibration, the
 examples and the tests share. Everything is written into one run folder
 (``io.runfolder``): snapshots (HDF5 + XDMF), monitor histories, checkpoints,
@@ -17,21 +22,27 @@ from pathlib import Path
 
 import numpy as np
 
+from rockblast.analysis.bonded import section_outcomes
 from rockblast.assembly import build_case
+from rockblast.assembly.section import build_section_case
 from rockblast.blast import outcomes
 from rockblast.design import load_design
 from rockblast.design.control import handoff_time as design_handoff
+from rockblast.design.section import SectionDesign
 from rockblast.errors import InputError
+from rockblast.io.csv import write_history_csv
 from rockblast.io.hdf5 import StorageOptions
 from rockblast.io.runfolder import RunFolder
 from rockblast.run import run
 from rockblast.run.monitors import ClusterMonitor, PointMonitor
+from rockblast.simulation.books import BookRecorder
 from rockblast.simulation.energy import EnergyRecorder
 
 try:  # plots and report.md need the report package (and matplotlib)
     from rockblast.report import write_report
+    from rockblast.report.section import write_section_report
 except ImportError:  # pragma: no cover - report package absent
-    write_report = None
+    write_report = write_section_report = None
 
 DEFAULT_MONITOR_SAMPLES = 4000  # cluster samples over a run when the design sets no interval
 
@@ -80,6 +91,11 @@ def build(design, preset=None, overrides=None, loading=None) -> Built:
     if isinstance(design, str | Path):
         design = load_design(design)
     d = design if preset is None else design.at_resolution(preset)
+    if isinstance(design, SectionDesign):
+        if loading is not None or overrides:
+            what = "--loading" if loading is not None else "overrides"
+            raise InputError(what, loading or overrides, "a section design sets its holes' loading")
+        return Built(design, d, preset, {}, build_section_case(design, preset))
     opts = dict(overrides or {})
     opts["loading"] = loading or opts.get("loading") or d.resolution.loading
     return Built(design, d, preset, opts, build_case(design, preset, **opts))
@@ -100,6 +116,9 @@ def simulate(
     the FEM far field when designed) stepped by ``loop`` (the run loop,
     :func:`rockblast.run.run`) to the hand-off, into the run folder ``output``."""
     d, case = built.resolved, built.case
+    if isinstance(d, SectionDesign):
+        return _simulate_section(built, output, end_time, resume, progress, checkpoint_every_s,
+                                 loop)  # fmt: skip
     sim = case.simulation()
     particles = sim.system("sph")
     # a lone system is run as itself (same steps, and its checkpoint keeps its layout)
@@ -135,10 +154,68 @@ def simulate(
     return Simulated(sim, particles, res, monitors, energy, folder, x0, t_end)
 
 
+def _simulate_section(built, output, end_time, resume, progress, checkpoint_every_s, loop):
+    """Stage 2 of a section design: its DEM system (with its boundary and hole loads)
+    stepped by the run loop to the end time (the design's, at its scale), the energy books
+    recorded every step (simulation.books)."""
+    d, case = built.resolved, built.case
+    sim = case.simulation()
+    (system,) = sim.systems
+    t_end = float(end_time if end_time is not None else d.run.end_time * d.scale)
+    if not t_end > 0.0:
+        raise InputError("run.end_time", t_end, "must be a positive time")
+    folder = RunFolder(
+        Path(output),
+        command="run",
+        inputs={"design": d.to_dict(), "preset": built.preset, "options": built.options},
+    )
+    books = BookRecorder(system)
+    res = loop(
+        system,
+        t_end,
+        min(d.run.output_interval * d.scale, t_end),
+        folder,
+        [],
+        checkpoint_every_s=checkpoint_every_s,
+        progress=progress,
+        resume=resume,
+        energy=books,
+    )
+    return Simulated(sim, system, res, [], books, folder, case.x0, t_end)
+
+
+def _analyse_section(built: Built, run_: Simulated) -> dict:
+    """Stages 3 of a section design: the books, bond breaks and cracks, fragments;
+    ``cracks.csv`` and ``fragments.csv`` in the run folder (docs/output.md)."""
+    case, system, res = built.case, run_.particles, run_.result
+    grid = np.linspace(0.0, float(system.time), 41)
+    found, tables = section_outcomes(system, run_.x0, case.model.holes, grid)
+    path = run_.folder.path
+    crack_cols = ["time_s", "shear", "x0_m", "y0_m", "x1_m", "y1_m"]
+    write_history_csv(path / "cracks.csv", crack_cols, tables["cracks"])
+    write_history_csv(path / "fragments.csv", ["area_m2", "discs"], tables["fragments"])
+    return {
+        "case": built.design.name,
+        "preset": built.preset or "default",
+        "model": "bonded_dem",
+        "particles": int(system.state.n),
+        "steps": int(system.step_count),
+        "end_time_s": float(system.time),
+        "wall_s": float(res.wall_s),
+        "particle_updates_per_s": float(system.state.n * res.steps_taken / max(res.wall_s, 1e-9)),
+        "dt_s": float(system.stable_dt()),
+        "section": case.describe(),
+        "energy": run_.energy.final(),
+        **found,
+    }
+
+
 def analyse(built: Built, run_: Simulated) -> dict:
     """Stages 3 and 4: the hand-off (fragments flown to landing, the pile) and the
     analysis of the record (face response, energy, fragmentation, face profiles, the
     design's empirical outcomes); returns the summary."""
+    if isinstance(built.resolved, SectionDesign):
+        return _analyse_section(built, run_)
     design, d, case = built.design, built.resolved, built.case
     solver, res = run_.particles, run_.result
     summary: dict = {
@@ -212,6 +289,9 @@ def run_blast(
 def sph_end_time(design, preset=None, end_time=None, handoff_time=None) -> float:
     """End of the SPH phase: ``handoff_time`` if given (≤ the end time), else the design's
     (:func:`rockblast.design.control.handoff_time`, counted from the last firing time)."""
+    if isinstance(design, SectionDesign):  # no hand-off: the DEM runs to the end
+        d = design if preset is None else design.at_resolution(preset)
+        return float(end_time if end_time is not None else d.run.end_time * d.scale)
     t_end = float(end_time if end_time is not None else design.run.end_time)
     if handoff_time is None:
         fire = np.asarray(design.firing_times(), float)
@@ -228,5 +308,9 @@ def sph_end_time(design, preset=None, end_time=None, handoff_time=None) -> float
 
 def _report(folder: RunFolder, design, summary: dict) -> None:
     """Plots and report.md, when the report package is installed in this tree."""
-    if write_report is not None:
+    if write_report is None:
+        return
+    if isinstance(design, SectionDesign):
+        write_section_report(folder.path, summary, design=design)
+    else:
         write_report(folder.path, summary, design=design)

@@ -12,10 +12,12 @@ from rockblast.errors import InputError, InputErrors
 
 # Material kinds each slot accepts (kinds of rockblast.materials.library.material_kind).
 EXPLOSIVE = ("explosive",)
-ROCK = ("rock", "bonded", "concrete", "soil")
+# "bonded" (bonded-particle DEM micro-parameters) is no SPH or FEM material: it has no EOS
+# nor strength there, so a bench design refuses it (a [section] design takes it).
+ROCK = ("rock", "concrete", "soil")
 STEMMING = ("stemming", "soil")
 AIR = ("air",)
-INFILL = ("rock", "soil", "stemming", "bonded", "concrete", "air")
+INFILL = ("rock", "soil", "stemming", "concrete", "air")
 
 _EPS = 1e-6  # m: touching intervals are fine, overlaps by more than this are not
 _AXIS_SAMPLES = 201
@@ -338,7 +340,13 @@ def _materials(d) -> list[InputError]:
             )
             continue
         kind = kinds.setdefault(name, material_kind(name, files))
-        if kind not in accepted:
+        if kind == "bonded":
+            why = (
+                "is a bonded-particle (DEM) material, which an SPH or FEM region cannot "
+                "take (no EOS or strength); model it as a [section] design (docs/design-format.md)"
+            )
+            errs.append(InputError(path, name, why))
+        elif kind not in accepted:
             errs.append(
                 InputError(
                     path, name, f"is a {kind} material; this slot takes {' or '.join(accepted)}"

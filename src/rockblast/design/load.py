@@ -9,6 +9,7 @@ from typing import Any
 
 from rockblast.design.model import Design
 from rockblast.design.quantities import BASE_DIR
+from rockblast.design.section import SectionDesign, looks_like_section
 from rockblast.errors import InputError, InputErrors, did_you_mean
 
 _LINE = re.compile(r"\(at line (\d+), column (\d+)\)")
@@ -37,8 +38,10 @@ def read_toml(path: str | Path) -> dict:
         raise InputErrors([InputError(where, shown, f"invalid TOML: {reason}")]) from None
 
 
-def design_from_dict(data: Any, base_dir: str | Path | None = None) -> Design:
-    """Validate a design given as a dict (as read from TOML or JSON).
+def design_from_dict(data: Any, base_dir: str | Path | None = None) -> Design | SectionDesign:
+    """Validate a design given as a dict (as read from TOML or JSON): a bench blast
+    (:class:`Design`), or with a ``[section]`` table a section of bonded-particle rock
+    (:class:`rockblast.design.section.SectionDesign`).
 
     ``base_dir`` is where relative material-library paths are looked up (default: the
     current directory).
@@ -49,6 +52,11 @@ def design_from_dict(data: Any, base_dir: str | Path | None = None) -> Design:
         )
     base = Path(base_dir) if base_dir is not None else Path.cwd()
     token = BASE_DIR.set(str(base))
+    if looks_like_section(data):  # a plane section of bonded-particle rock (the DEM)
+        try:
+            return SectionDesign.model_validate(data)
+        finally:
+            BASE_DIR.reset(token)
     try:
         return Design.model_validate(data)
     except InputErrors as exc:
@@ -117,7 +125,7 @@ def _raw_material_errors(data: dict, base: Path) -> list[InputError]:
     ]
 
 
-def load_design(path: str | Path, preset: str | None = None) -> Design:
+def load_design(path: str | Path, preset: str | None = None) -> Design | SectionDesign:
     """Read and validate a design file; ``preset`` picks a named resolution preset."""
     p = Path(path)
     design = design_from_dict(read_toml(p), base_dir=p.resolve().parent)
