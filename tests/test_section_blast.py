@@ -242,6 +242,17 @@ def test_a_preset_whose_scale_squeezes_the_holes_together_is_refused():
     assert exc.value.errors[0].field == "resolution.presets.quick.scale"
 
 
+def test_check_prints_the_section_at_its_preset():
+    res = CliRunner().invoke(cli, ["check", str(EXAMPLE), "--preset", "quick", "--json"])
+    assert res.exit_code == 0, res.output
+    r = json.loads(res.stdout)
+    assert (r["width_m"], r["height_m"]) == pytest.approx((3.0, 2.0))  # 15 m × 10 m at 0.2
+    assert [lay["bottom_m"] for lay in r["layers"]] == pytest.approx([1.2, 0.0])  # H_S 0.8 m
+    assert [h["delay_s"] for h in r["holes"]] == pytest.approx([0.0, 0.8e-3])
+    # (1 − n) W H / (π r̄²), r̄² = (r0² + r0 r1 + r1²)/3 for r in [40, 60] mm
+    assert r["disc_count_estimate"] == int(0.84 * 6.0 / (math.pi * (0.0016 + 0.0024 + 0.0036) / 3))
+
+
 def test_cli_exits_2_for_bad_section_input_and_for_a_bonded_rock_in_an_sph_bench(tmp_path):
     raw = EXAMPLE.read_text().replace('delay = "4 ms"', 'delay = "-4 ms"')
     (tmp_path / "bad.toml").write_text(raw)

@@ -128,9 +128,32 @@ def check(design: str, preset: str | None, as_json: bool) -> None:
     from rockblast.design.resources import require_fits
 
     d = load_design(design, preset=preset)
+    from rockblast.design.section import SectionDesign, section_summary
+
+    if isinstance(d, SectionDesign):  # a bonded-particle section: its own short summary
+        emit(section_summary(d), as_json, _human_section)
+        return
     if preset is None:  # a preset was checked by load_design (Design.at_resolution)
         require_fits(d)
     emit(with_section_charge(d, blast_summary(d, preset=preset or "default")), as_json, _human)
+
+
+def _human_section(r: dict) -> None:
+    echo = click.echo
+    echo(
+        f"Design '{r['design']}': bonded-particle section {r['width_m']:g} m x "
+        f"{r['height_m']:g} m (scale {r['scale']:g}), preset '{r['resolution_preset']}'"
+    )
+    for lay in r["layers"]:
+        band = f"y {lay['bottom_m']:g}-{lay['top_m']:g} m"
+        echo(f"  layer {lay['name'] or '-'}: {lay['material']}, {band}")
+    for h in r["holes"]:
+        c = ", ".join(f"{v:g}" for v in h["center_m"])
+        echo(
+            f"  hole {h['name'] or '-'}: ({c}) m, radius {h['radius_m'] * 1e3:.0f} mm, delay "
+            f"{h['delay_s'] * 1e3:g} ms, peak {h['peak_Pa'] / 1e6:g} MPa"
+        )
+    echo(f"about {r['disc_count_estimate']:,} discs; end time {r['end_time_s'] * 1e3:g} ms")
 
 
 def with_section_charge(design, summary: dict) -> dict:

@@ -431,6 +431,41 @@ def layer_material_errors(d: SectionDesign) -> list[InputError]:
     return errs
 
 
+def section_summary(d: SectionDesign) -> dict:
+    """What `rockblast check` prints of a section design: the box, layer bands and holes at
+    the preset's scale, and the discs a packing of porosity n holds, (1 − n) W H / (π r̄²)
+    with r̄² = (r_min² + r_min r_max + r_max²)/3 (radii uniform in [r_min, r_max])."""
+    w, h = d.box()
+    r0, r1 = float(d.resolution.r_min), float(d.resolution.r_max)
+    r2 = (r0 * r0 + r0 * r1 + r1 * r1) / 3.0
+    return {
+        "design": d.name,
+        "kind": "section",
+        "resolution_preset": d.preset_name,
+        "width_m": w,
+        "height_m": h,
+        "scale": d.scale,
+        "layers": [
+            {"name": lay.name, "material": lay.material, "bottom_m": b, "top_m": t}
+            for lay, (b, t) in zip(d.section.layers, d.layer_bands(), strict=True)
+        ],
+        "holes": [
+            {
+                "name": x.name,
+                "center_m": list(c),
+                "radius_m": x.radius,
+                "delay_s": t0,
+                "peak_Pa": d.peak(i),
+            }
+            for i, (x, c, t0) in enumerate(
+                zip(d.section.holes, d.hole_centres(), d.firing_times(), strict=True)
+            )
+        ],  # fmt: skip
+        "disc_count_estimate": int((1.0 - d.packing.porosity) * w * h / (math.pi * r2)),
+        "end_time_s": float(d.run.end_time) * d.scale,
+    }
+
+
 def looks_like_section(data) -> bool:
     """Whether a raw design (dict) is a section design: it has a ``section`` table."""
     return isinstance(data, dict) and "section" in data
