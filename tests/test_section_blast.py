@@ -151,8 +151,14 @@ SMALL = {
 }
 
 
-def test_the_layers_carry_their_micro_parameters_at_the_stated_thickness():
-    case = build_section_case(design_from_dict(SMALL))
+@pytest.fixture(scope="module")
+def small():
+    """A 1.2 m × 1.0 m two-layer section, one hole, discs 30–45 mm (≈ 6 s)."""
+    return build_section_case(design_from_dict(SMALL))
+
+
+def test_the_layers_carry_their_micro_parameters_at_the_stated_thickness(small):
+    case = small
     s = case.system
     st, b = s.state, s.bonds
     y_int = 1.0 - 0.4
@@ -180,6 +186,26 @@ def test_the_layers_carry_their_micro_parameters_at_the_stated_thickness():
     across = gi != gj
     assert across.any()  # bonds across the interface take the weaker (soft) layer's
     np.testing.assert_allclose(b.strength[across, 0], 12e6)
+
+
+def test_the_case_steps_as_a_system_of_the_simulation_bit_for_bit(small):
+    """The section's DEM is a System of rockblast.simulation: Simulation([dem]).step is the
+    system's own step, to the bit, through the hole's loading."""
+    import copy as cp
+
+    lone = cp.deepcopy(small.system)
+    sim = small.simulation()
+    (dem,) = sim.systems
+    dem_copy = cp.deepcopy(dem)  # the simulation's system, untouched by the lone run
+    sim = type(sim)([dem_copy])
+    dt = lone.stable_dt()
+    for _ in range(40):
+        lone.step(dt)
+        sim.step(dt)
+    assert sim.time == lone.time and sim.step_count == lone.step_count
+    np.testing.assert_array_equal(dem_copy.state.x, lone.state.x)
+    np.testing.assert_array_equal(dem_copy.load_work, lone.load_work)
+    assert lone.load_work[-1] > 0.0  # the hole did work in these 40 steps
 
 
 def test_fragments_gradation_cracks_and_break_history_on_hand_made_cases():

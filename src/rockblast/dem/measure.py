@@ -35,7 +35,11 @@ def contact_forces(system):
     _, nv, dist = _branch(x, i, j)
     delta = r[i] + r[j] - dist
     tv = np.column_stack([-nv[:, 1], nv[:, 0]])
-    kn, kt = system.params.kn, system.params.kn * system.params.kt_ratio
+    if len(getattr(system, "groups", ())) > 1:  # a layered rock: each pair's own row
+        row = system._par[s.group[i], s.group[j]]
+        kn, kt = row[:, 0], row[:, 1]
+    else:
+        kn, kt = system.params.kn, system.params.kn * system.params.kt_ratio
     f = (kn * delta)[:, None] * nv - (kt * system.pair_xi)[:, None] * tv
     point = x[j] + (r[j] - 0.5 * delta)[:, None] * nv
     out_i, out_j, out_f, out_p = [i], [j], [f], [point]
