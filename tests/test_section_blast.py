@@ -142,7 +142,7 @@ SMALL = {
             {
                 "center": ["0.6 m", "0.3 m"],
                 "radius": "143 mm",
-                "pressure": {"peak": "10 MPa", "period": "1 ms"},
+                "pressure": {"peak": "200 MPa", "period": "0.2 ms"},
             }
         ],  # fmt: skip
     },
@@ -206,6 +206,25 @@ def test_the_case_steps_as_a_system_of_the_simulation_bit_for_bit(small):
     np.testing.assert_array_equal(dem_copy.state.x, lone.state.x)
     np.testing.assert_array_equal(dem_copy.load_work, lone.load_work)
     assert lone.load_work[-1] > 0.0  # the hole did work in these 40 steps
+
+
+def test_a_resumed_section_run_equals_the_uninterrupted_one(tmp_path):
+    """The DEM's state through the run loop's checkpoint (contacts and bonds of varying
+    length, the breaks, the loads' state): stopped at 0.1 ms and resumed to 0.2 ms (a
+    200 MPa pulse that breaks bonds), the books and breaks are those of one run to 0.2 ms,
+    to the bit."""
+    from rockblast.blast import run_blast
+
+    d = design_from_dict(SMALL)
+    run_blast(d, output=tmp_path / "a", end_time=0.1e-3, report=False)
+    a = run_blast(d, output=tmp_path / "a", end_time=0.2e-3, resume=True, report=False)
+    b = run_blast(d, output=tmp_path / "b", end_time=0.2e-3, report=False)
+    assert a["steps"] == b["steps"] > 50
+    assert a["bonds"]["broken_tension"] + a["bonds"]["broken_shear"] > 0  # bonds left the list
+    assert a["energy"] == b["energy"] and a["bonds"] == b["bonds"]
+    _, ra = read_history_csv(tmp_path / "a" / "energy.csv")
+    _, rb = read_history_csv(tmp_path / "b" / "energy.csv")
+    np.testing.assert_array_equal(ra, rb)
 
 
 def test_fragments_gradation_cracks_and_break_history_on_hand_made_cases():

@@ -21,6 +21,8 @@ from rockblast.dem.state import ContactParams
 from rockblast.dem.system import DEMSystem
 from rockblast.errors import InputError
 
+_KIND_CODE = {"tension": bond.TENSION, "shear": bond.SHEAR}
+_KIND_NAME = {v: k for k, v in _KIND_CODE.items()}
 DT_SAFETY = 0.5  # ASSUMED: fraction of PFC's √(m/Σk) (docs/dem.md)
 
 
@@ -334,9 +336,18 @@ class BondedDEMSystem(DEMSystem):
         out = super().get_state()
         out.update({f"bond_{k}": getattr(self.bonds, k).copy() for k in self._BOND})
         out.update(bond_stored=self.bond_stored, released=self.released)
-        out["breaks"] = {k: list(v) for k, v in self.breaks.items()}
-        if self.breaks["kind"]:  # strings as a string array (a checkpoint tree stores it)
-            out["breaks"]["kind"] = np.array(self.breaks["kind"], dtype=str)
+        # the breaks as arrays (the kind as its code, bond.TENSION or bond.SHEAR), and the
+        # bonds and breaks named as of varying length (run/checkpoint.py)
+        br = self.breaks
+        out["breaks"] = {
+            "i": np.array(br["i"], np.int64),
+            "j": np.array(br["j"], np.int64),
+            "kind": np.array([_KIND_CODE[k] for k in br["kind"]], np.int64),
+            **{k: np.array(br[k], float) for k in ("time", "fn", "fs", "mb")},
+            "variable_length": np.array(list(self.breaks), dtype=str),
+        }
+        bonds = [f"bond_{k}" for k in self._BOND]
+        out["variable_length"] = np.concatenate([out["variable_length"], np.array(bonds)])
         return out
 
     def set_state(self, state: dict) -> None:
@@ -344,5 +355,8 @@ class BondedDEMSystem(DEMSystem):
         for k in self._BOND:
             setattr(self.bonds, k, np.array(state[f"bond_{k}"]))
         self.bond_stored, self.released = float(state["bond_stored"]), float(state["released"])
-        self.breaks = {k: list(v) for k, v in state["breaks"].items()}
-        self.breaks["kind"] = [str(k) for k in self.breaks["kind"]]
+        br = state["breaks"]
+        self.breaks = {k: np.asarray(br[k]).tolist() for k in ("i", "j", "time", "fn", "fs", "mb")}
+        self.breaks["kind"] = [
+            k if isinstance(k, str) else _KIND_NAME[int(k)] for k in np.asarray(br["kind"]).tolist()
+        ]

@@ -266,6 +266,8 @@ class DEMSystem:
         out.update(acc=self.acc.copy(), alpha=self.alpha.copy(), dissipated=self.dissipated.copy())
         out.update(fd=self.fd.copy(), td=self.td.copy())
         out.update(time=self.time, step_count=self.step_count, stored=self.stored, dt=self._dt)
+        # the contact lists change length as contacts form and open (run/checkpoint.py)
+        out["variable_length"] = np.array(self._HISTORY, dtype=str)
         if self.loads:  # keyed by position: a checkpoint tree stores dicts, not lists of them
             out["loads"] = {str(k): load.get_state() for k, load in enumerate(self.loads)}
             out["load_f"] = {str(k): a.copy() for k, a in enumerate(self._load_f)}

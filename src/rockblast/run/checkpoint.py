@@ -114,13 +114,20 @@ def _describe(v) -> str:
     return f"{type(v).__name__}"
 
 
+# a solver state's (or a sub-dict's) entry naming its arrays of varying length
+VARIABLE_LENGTH = "variable_length"
+
+
 def state_mismatch(saved: dict, current: dict, prefix: str = "") -> list[str]:
     """What differs in layout between a checkpointed solver state and ``current`` (the
     solver's own ``get_state()``): missing or extra keys, array shapes and dtypes, and
     the strings that name the set-up (e.g. the material names). Numbers are state, not
-    layout, and are not compared. (A solver whose arrays change length during a run would
-    need this relaxed; none does.)"""
+    layout, and are not compared. Arrays that change length during a run (a DEM's contact
+    list, its intact bonds) are named by the state's own ``variable_length`` entry (an
+    array of key names at that level): only their dtype and trailing dimensions are
+    compared."""
     out = []
+    ragged = {str(k) for k in np.atleast_1d(current.get(VARIABLE_LENGTH, np.array([], str)))}
     for key in sorted(set(saved) | set(current)):
         name = prefix + key
         if key not in saved:
@@ -132,11 +139,13 @@ def state_mismatch(saved: dict, current: dict, prefix: str = "") -> list[str]:
         a, b = saved[key], current[key]
         if isinstance(a, dict) and isinstance(b, dict):
             out += state_mismatch(a, b, name + "/")
+        elif key == VARIABLE_LENGTH:
+            continue
         elif isinstance(b, np.ndarray) or isinstance(a, np.ndarray):
             if not (
                 isinstance(a, np.ndarray)
                 and isinstance(b, np.ndarray)
-                and a.shape == b.shape
+                and (a.shape[1:] == b.shape[1:] if key in ragged else a.shape == b.shape)
                 and a.dtype == b.dtype
             ):
                 out.append(f"{name}: checkpoint {_describe(a)}, this run {_describe(b)}")
