@@ -22,7 +22,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from rockblast.analysis.bonded import break_history, crack_segments, fragments, gradation
+from rockblast.analysis.bonded import (
+    break_history,
+    crack_segments,
+    force_rose,
+    fragments,
+    gradation,
+)
 from rockblast.assembly.section import build_section_case
 from rockblast.cli.main import cli
 from rockblast.design import design_from_dict, load_design
@@ -78,7 +84,8 @@ def test_the_second_hole_loads_no_earlier_than_its_delay(quick):
 
 def test_the_quick_run_writes_the_report_and_its_figures(quick):
     summary, out = quick
-    for name in ("report.md", "energy.png", "breaks.png", "cracks.png", "fragments.png"):
+    figures = ("energy", "breaks", "cracks", "fragments", "roses", "velocity")
+    for name in ("report.md", *(f"{f}.png" for f in figures)):
         assert (out / name).is_file(), name
     _, cracks = read_history_csv(out / "cracks.csv")
     assert cracks.shape[0] == summary["bonds"]["broken_tension"] + summary["bonds"]["broken_shear"]
@@ -99,8 +106,11 @@ def _section_doc() -> str:
 
 
 def _paths(obj, prefix=""):
+    """Dotted key paths (rows of a list of dicts as ``key[].field``; the layers' roses,
+    keyed layer0, layer1, …, as ``contact_rose.layerK``)."""
     if isinstance(obj, dict):
         for k, v in obj.items():
+            k = "layerK" if prefix == "contact_rose." and k.startswith("layer") else k
             yield prefix + k
             yield from _paths(v, prefix + k + ".")
     elif isinstance(obj, list) and obj and isinstance(obj[0], dict):
@@ -237,6 +247,12 @@ def test_fragments_gradation_cracks_and_break_history_on_hand_made_cases():
     seg = crack_segments(np.array([[0.0, 0.0], [3.0, 0.0]]), np.array([2.0, 1.0]), [0], [1])
     # at the contact point, 2 min(r) wide across the line of centres
     np.testing.assert_allclose(sorted(seg[0].tolist()), [[2.0, -1.0], [2.0, 1.0]])
+    # contacts along 0°, 90° and 180° (the same direction as 0°) with forces 1, 2, 4 N, in
+    # sectors of 45°: 0° and 180° in [0°, 45°), 90° in [90°, 135°)
+    xs = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
+    rose = force_rose([1, 2, 3], [0, 0, 0], np.array([[1.0, 0], [0, 2.0], [-4.0, 0]]), xs, 4)
+    assert rose["angle_deg"] == [22.5, 67.5, 112.5, 157.5]
+    assert rose["force_N"] == [5.0, 0.0, 2.0, 0.0] and rose["contacts"] == [2, 0, 1, 0]
     h = break_history([1.0, 2.0, 2.5], ["tension", "shear", "tension"], [0.0, 2.0, 3.0])
     assert h["tension"] == [0, 1, 2] and h["shear"] == [0, 1, 1]
 

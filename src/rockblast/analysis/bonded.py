@@ -9,6 +9,10 @@ over time and the crack map, fragments as bonded clusters and their area distrib
 - The gradation is by area, as Cui et al. (2023) grade their fragments: the share of the
   rock's area in fragments no larger than A, at log-spaced A; A50 the area below which half
   of the area lies.
+- The *contact-force rose*: the contacts' and intact bonds' force magnitudes |F| summed by
+  the direction of their line of centres, in ``bins`` sectors of [0°, 180°) (a direction and
+  its opposite are one), as PFC's rose diagrams of contact force (Cui et al. 2023 draw them
+  per layer): where the section carries its load.
 - A *crack* is a broken bond, drawn as PFC draws it: a segment of the bond's width 2R̄ (R̄ =
   λ̄ min(r_i, r_j)) across the line of centres at the contact point, at the discs'
   positions before the blast (ASSUMED: the crack map of the undeformed section).
@@ -78,6 +82,22 @@ def crack_segments(x0, r, i, j, lam: float = 1.0) -> np.ndarray:
     return np.stack([c - half[:, None] * t, c + half[:, None] * t], axis=1)
 
 
+def force_rose(i, j, force, x, bins: int = 18) -> dict:
+    """Σ|F| and the count of the contacts (i, j) with forces ``force`` (k, 2) by the
+    direction of x_i − x_j in ``bins`` sectors of [0°, 180°) (module docstring)."""
+    i, j = np.asarray(i, np.int64), np.asarray(j, np.int64)
+    d = np.asarray(x, float)[i] - np.asarray(x, float)[j]
+    ang = np.degrees(np.arctan2(d[:, 1], d[:, 0])) % 180.0
+    mag = np.hypot(force[:, 0], force[:, 1])
+    k = np.minimum((ang / (180.0 / bins)).astype(int), bins - 1)
+    edges = np.arange(bins) * (180.0 / bins)
+    return {
+        "angle_deg": (edges + 90.0 / bins).tolist(),
+        "force_N": np.bincount(k, weights=mag, minlength=bins).tolist(),
+        "contacts": np.bincount(k, minlength=bins).astype(int).tolist(),
+    }
+
+
 def section_outcomes(system, x0, holes, t_grid) -> tuple[dict, dict]:
     """Summary entries and tables of a blasted section: ``system`` the bonded DEM at the
     end, ``x0`` the discs' centres before the blast, ``holes`` its hole loads (their
@@ -131,6 +151,7 @@ def section_outcomes(system, x0, holes, t_grid) -> tuple[dict, dict]:
             "total_area_m2": total,
             "gradation": gradation(area[counts >= 2]),
         },
+        "contact_rose": _roses(system),
         "holes_first_loading_s": [None if math.isnan(h.first) else float(h.first) for h in holes],
     }
     tables = {
@@ -142,4 +163,24 @@ def section_outcomes(system, x0, holes, t_grid) -> tuple[dict, dict]:
     return summary, tables
 
 
-__all__ = ["break_history", "crack_segments", "fragments", "gradation", "section_outcomes"]
+def _roses(system) -> dict:
+    """The rose of the whole section and of each layer (contacts within it) at the end."""
+    from rockblast.dem.measure import contact_forces
+
+    i, j, f, _ = contact_forces(system)
+    g = system.state.group
+    out = {"all": force_rose(i, j, f, system.state.x)}
+    for k in range(int(g.max()) + 1):
+        own = (g[i] == k) & (g[j] == k)
+        out[f"layer{k}"] = force_rose(i[own], j[own], f[own], system.state.x)
+    return out
+
+
+__all__ = [
+    "force_rose",
+    "break_history",
+    "crack_segments",
+    "fragments",
+    "gradation",
+    "section_outcomes",
+]

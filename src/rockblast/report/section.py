@@ -112,6 +112,67 @@ def plot_gradation(grad: dict, path) -> bool:
     return True
 
 
+def plot_roses(roses: dict, path, names=()) -> bool:
+    """Polar roses of the contact forces (the whole section and each layer, ``names`` the
+    layers'), mirrored to the full circle."""
+    if not roses or not roses.get("all", {}).get("angle_deg"):
+        return False
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    keys = list(roses)
+    fig = Figure(figsize=(3.2 * len(keys), 3.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    for n, key in enumerate(keys):
+        ax = fig.add_subplot(1, len(keys), n + 1, projection="polar")
+        a = np.radians(np.asarray(roses[key]["angle_deg"]))
+        f = np.asarray(roses[key]["force_N"], float)
+        width = np.pi / max(len(a), 1)
+        ax.bar(np.concatenate([a, a + np.pi]), np.concatenate([f, f]), width=width, alpha=0.7)
+        k = int(key[5:]) if key.startswith("layer") and key[5:].isdigit() else None
+        label = names[k] if k is not None and k < len(names) and names[k] else key
+        ax.set_title(f"contact forces: {label}", fontsize=8)
+        ax.set_yticklabels([])
+    fig.savefig(path, dpi=DPI)
+    return True
+
+
+def plot_velocity_maps(folder, section: dict, path) -> bool:
+    """The discs coloured by speed at mid-run and at the end (snapshots.h5)."""
+    from rockblast.io.hdf5 import list_snapshots, read_snapshot
+
+    h5 = Path(folder) / "snapshots.h5"
+    infos = list_snapshots(h5) if h5.is_file() else []
+    if len(infos) < 2:
+        return False
+    picks = [infos[len(infos) // 2], infos[-1]]
+    fig, axes = new_figure(size=(9.6, 3.6), cols=2)
+    w, h = section["width_m"], section["height_m"]
+    vmax = 0.0
+    snaps = [read_snapshot(h5, info.index) for info in picks]
+    for snap in snaps:
+        vmax = max(vmax, float(np.hypot(*np.asarray(snap["v"]).T).max()))
+    from matplotlib.collections import EllipseCollection
+
+    for ax, info, snap in zip(axes[0], picks, snaps, strict=True):
+        x, r = np.asarray(snap["x"]), np.asarray(snap["r"])
+        speed = np.hypot(*np.asarray(snap["v"]).T)
+        col = EllipseCollection(2 * r, 2 * r, 0.0, units="xy", offsets=x,
+                                offset_transform=ax.transData, cmap="viridis")  # fmt: skip
+        col.set_array(speed)
+        col.set_clim(0.0, vmax or 1.0)
+        ax.add_collection(col)
+        ax.set_xlim(0, w)
+        ax.set_ylim(0, h)
+        ax.set_aspect("equal")
+        ax.set_title(f"speed at {info.time * 1e3:.3g} ms", fontsize=9)
+        ax.set_xlabel("x (m)")
+    axes[0][0].set_ylabel(VERTICAL)
+    fig.colorbar(col, ax=axes[0].tolist(), label="speed (m/s)")
+    fig.savefig(path, dpi=DPI)
+    return True
+
+
 def _fmt(v, spec=".3g"):
     return "—" if v is None else format(v, spec)
 
@@ -138,6 +199,10 @@ def write_section_report(folder, summary: dict, design=None) -> Path:
     figure("Bond breaks over time", "breaks.png", lambda p: plot_breaks(bonds["history"], p))
     figure("Crack map", "cracks.png", lambda p: plot_cracks(folder / "cracks.csv", sec, p))
     figure("Fragment gradation", "fragments.png", lambda p: plot_gradation(frag["gradation"], p))
+    names = [lay["name"] for lay in sec["layers"]]
+    figure("Contact-force roses", "roses.png",
+           lambda p: plot_roses(summary.get("contact_rose"), p, names))  # fmt: skip
+    figure("Velocity maps", "velocity.png", lambda p: plot_velocity_maps(folder, sec, p))
     ref = en.get("reference_J", 0.0)
     lines = [
         f"# rockblast report: {name} (bonded-particle DEM)",
@@ -205,4 +270,12 @@ def write_section_report(folder, summary: dict, design=None) -> Path:
     return out
 
 
-__all__ = ["plot_books", "plot_breaks", "plot_cracks", "plot_gradation", "write_section_report"]
+__all__ = [
+    "plot_books",
+    "plot_breaks",
+    "plot_cracks",
+    "plot_gradation",
+    "plot_roses",
+    "plot_velocity_maps",
+    "write_section_report",
+]
