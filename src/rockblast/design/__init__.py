@@ -44,6 +44,7 @@ from rockblast.design.holes import (
 from rockblast.design.load import design_from_dict, load_design, read_toml
 from rockblast.design.model import Design
 from rockblast.design.schema import Bench, Inclusion, JointSet, Layer, MaterialsConfig, RockMass
+from rockblast.design.section import SectionDesign
 from rockblast.design.summary import blast_summary
 
 __all__ = [
@@ -69,6 +70,7 @@ __all__ = [
     "ResolutionPreset",
     "RockMass",
     "RunControl",
+    "SectionDesign",
     "Segment",
     "Stemming",
     "Timing",
