@@ -185,7 +185,7 @@ def _simulate_section(built, output, end_time, resume, progress, checkpoint_ever
 
 
 def _analyse_section(built: Built, run_: Simulated) -> dict:
-    """Stages 3 of a section design: the books, bond breaks and cracks, fragments;
+    """Stage 3 of a section design: the books, bond breaks and cracks, fragments;
     ``cracks.csv`` and ``fragments.csv`` in the run folder (docs/output.md)."""
     case, system, res = built.case, run_.particles, run_.result
     grid = np.linspace(0.0, float(system.time), 41)
