@@ -328,3 +328,19 @@ def test_cli_exits_2_for_bad_section_input_and_for_a_bonded_rock_in_an_sph_bench
     assert res.exit_code == 2
     (e,) = json.loads(res.stdout)["errors"]
     assert e["field"] == "rock.material" and "bonded-particle (DEM)" in e["reason"]
+
+
+def test_a_sweep_row_of_a_section_run_carries_its_books_and_fragments(quick):
+    """sweep.json's section columns are the quick run's own figures (docs/studies.md)."""
+    from rockblast.study.sweep import SECTION_COLUMNS, sweep_row
+
+    summary, out = quick
+    row = sweep_row(
+        {"summary": summary, "label": "x", "values_si": [0.0], "status": "ok", "output": "o"},
+        "0ms",
+    )
+    assert set(SECTION_COLUMNS) <= set(row)
+    assert row["bonds_broken_tension"] == summary["bonds"]["broken_tension"]
+    assert row["largest_fragment_share"] == summary["fragments"]["largest_share"]
+    assert row["expansion_work_J"] == summary["energy"]["expansion_J"]
+    assert row["energy_relative_error"] == summary["energy"]["relative_error"] < 0.02

@@ -7,12 +7,19 @@ file's own time stamp: touch it when a law it compiles in changes."""
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit
 
 from rockblast.dem.bond import INTACT
 from rockblast.dem.bond_kernels import bond_forces, local_damping_forces
 from rockblast.dem.kernels import _lower, find_pairs, find_wall_contacts, pair_forces, wall_forces
+
+# advance_bonded calls a parallel kernel (bond_kernels.local_damping_forces) from inside a
+# compiled loop; if Numba's thread pool has not been started by then, that call crashes
+# the process (a segfault: measured in a fresh process, e.g. a Dask sweep worker, while the
+# CLI, which sets the thread count first, ran). Asking for the thread count starts it.
+numba.get_num_threads()
 
 
 @njit(cache=True)

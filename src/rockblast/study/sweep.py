@@ -50,6 +50,22 @@ COLUMNS = (
     "handoff_time_s",
     "wall_s",
 )
+# a bonded-particle section (summary "model": "bonded_dem"): its books and fragments
+SECTION_COLUMNS = (
+    "bonds_broken_tension",
+    "bonds_broken_shear",
+    "fragments_count",
+    "largest_fragment_m2",
+    "largest_fragment_share",
+    "fragment_a50_m2",
+    "expansion_work_J",
+    "kinetic_J",
+    "bond_strain_J",
+    "contact_strain_J",
+    "friction_J",
+    "boundary_J",
+    "energy_relative_error",
+)
 
 
 def variant_label(parameter: str, value) -> str:
@@ -126,9 +142,31 @@ def sweep_row(result: dict, value_text) -> dict:
         "handoff_time_s": _get(s, "handoff_time_s"),
         "wall_s": _get(s, "wall_s"),
     }
+    if s.get("model") == "bonded_dem":
+        row.update(section_row(s))
     if result["status"] != "ok":
         row["error"] = result.get("error")
     return row
+
+
+def section_row(s: dict) -> dict:
+    """The :data:`SECTION_COLUMNS` of a section run's summary (energies at its end)."""
+    e = s.get("energy") or {}
+    return {
+        "bonds_broken_tension": _get(s, "bonds", "broken_tension"),
+        "bonds_broken_shear": _get(s, "bonds", "broken_shear"),
+        "fragments_count": _get(s, "fragments", "count"),
+        "largest_fragment_m2": _get(s, "fragments", "largest_area_m2"),
+        "largest_fragment_share": _get(s, "fragments", "largest_share"),
+        "fragment_a50_m2": _get(s, "fragments", "gradation", "a50_m2"),
+        "expansion_work_J": _get(e, "expansion_J"),
+        "kinetic_J": _get(e, "kinetic_J"),
+        "bond_strain_J": _get(e, "bond_strain_J"),
+        "contact_strain_J": _get(e, "contact_strain_J"),
+        "friction_J": _get(e, "friction_J"),
+        "boundary_J": _get(e, "boundary_J"),
+        "energy_relative_error": _get(e, "relative_error"),
+    }
 
 
 def _client(scheduler, n_workers, n_tasks):
@@ -232,8 +270,10 @@ def sweep(
         },
     )
     folder.write_json("sweep.json", table)
-    profiles = _profiles(results)
-    plot_sweep(table, profiles, folder.file("sweep.png"))
+    if rows and all("largest_fragment_m2" in r for r in rows if r["status"] == "ok"):
+        plot_section_sweep(table, _gradations(results), folder.file("sweep.png"))
+    else:
+        plot_sweep(table, _profiles(results), folder.file("sweep.png"))
     folder.write_manifest()
     return table
 
@@ -245,6 +285,67 @@ def _profiles(results):
         pile_from(r.get("summary") or {}, r["output"]) if r["status"] == "ok" else None
         for r in results
     ]
+
+
+def _gradations(results):
+    """Each section variant's fragment gradation (area sizes, passing shares) or None."""
+    out = []
+    for r in results:
+        g = ((r.get("summary") or {}).get("fragments") or {}).get("gradation") or {}
+        ok = r["status"] == "ok" and g.get("area_m2")
+        out.append((np.asarray(g["area_m2"]), np.asarray(g["passing"])) if ok else None)
+    return out
+
+
+def _axis_values(table):
+    info, rows = table["sweep"], table["rows"]
+    numeric = all(isinstance(r["value"], int | float) for r in rows)
+    scale, unit_txt = (1e3, "ms") if info["unit"] == "s" else (1.0, info["unit"])
+    x = np.array([r["value"] * scale for r in rows]) if numeric else np.arange(len(rows))
+    return x, numeric, info["parameter"] + (f" ({unit_txt})" if unit_txt else "")
+
+
+def plot_section_sweep(table: dict, gradations, path):
+    """A bonded-section sweep: bonds broken (tension, shear), the largest fragment's share
+    of the rock, the energy books at the end and the fragment gradations per variant."""
+    from rockblast.report.figures import new_figure
+
+    rows = table["rows"]
+    x, numeric, label = _axis_values(table)
+    col = lambda key: np.array([np.nan if r.get(key) is None else r[key] for r in rows], float)
+    fig, axes = new_figure((15.0, 3.8), 1, 4)
+    a = axes[0, 0]
+    a.plot(x, col("bonds_broken_tension"), "o-", label="tension")
+    a.plot(x, col("bonds_broken_shear"), "s--", label="shear")
+    a.set_ylabel("bonds broken")
+    a.legend(fontsize=7)
+    axes[0, 1].plot(x, 100 * col("largest_fragment_share"), "o-", color="C2")
+    axes[0, 1].set_ylabel("largest fragment (% of the area)")
+    a = axes[0, 2]
+    for key, name in (("expansion_work_J", "expansion work"), ("boundary_J", "boundary"),
+                      ("friction_J", "friction"), ("kinetic_J", "kinetic"),
+                      ("bond_strain_J", "bond strain")):  # fmt: skip
+        a.plot(x, col(key) / 1e3, "o-", label=name)
+    a.set_ylabel("energy at the end (kJ per m)")
+    a.legend(fontsize=7)
+    for a in axes[0, :3]:
+        a.set_xlabel(label)
+        a.grid(alpha=0.3)
+        if not numeric:
+            a.set_xticks(x, [r["value_text"] for r in rows], rotation=30, fontsize=7)
+    a = axes[0, 3]
+    for r, g in zip(rows, gradations, strict=True):
+        if g is not None:
+            a.semilogx(g[0], 100 * g[1], label=r["value_text"])
+    a.set_xlabel("fragment area (m²)")
+    a.set_ylabel("passing (% of the area)")
+    a.grid(alpha=0.3)
+    if any(g is not None for g in gradations):
+        a.legend(fontsize=7, title=table["sweep"]["parameter"], title_fontsize=7)
+    fig.suptitle(f"Sweep of {table['sweep']['parameter']}: {Path(table['sweep']['design']).name}",
+                 fontsize=10)  # fmt: skip
+    fig.savefig(path, dpi=120)
+    return fig
 
 
 def plot_sweep(table: dict, profiles, path):
