@@ -7,9 +7,16 @@ import numpy as np
 import pytest
 
 from rockblast.errors import InputError
+from rockblast.materials.table import ADAPT_H, MaterialTable
+from rockblast.run.step import march
+from rockblast.simulation.energy import dashpot_force
 from rockblast.sph import axisymmetric as axi
+from rockblast.sph.boundaries import apply_stress
 from rockblast.sph.solver import SPHConfig, SPHSolver
-from rockblast.verification.axisymmetric import breathing_body, measured_period
+from rockblast.sph.state import VISCOUS, ParticleState
+from rockblast.verification.axisymmetric import axial_column, breathing_body, measured_period
+from rockblast.verification.setups import elastic_material, lattice
+from rockblast.verification.sphere import pressurised_sphere
 
 
 @pytest.mark.parametrize(
@@ -68,13 +75,72 @@ def test_compiled_hoop_terms_match_their_numpy_twins():
     v = rng.standard_normal((50, 2))
     rho = rng.uniform(900.0, 1100.0, 50)
     sig = rng.standard_normal((50, 6))
+    g = rng.uniform(0.4, 1.1, 50)
     rate = np.zeros((50, 6))
-    axi.hoop_rate(x, v, 1e-3, rate)
-    assert rate[:, 2] == pytest.approx(axi.hoop_rate_numpy(x, v, 1e-3), rel=1e-14)
+    axi.hoop_rate(x, v, 1e-3, g, rate)
+    assert rate[:, 2] == pytest.approx(axi.hoop_rate_numpy(x, v, 1e-3, g), rel=1e-14)
     acc = np.zeros((50, 2))
-    axi.hoop_forces(x, rho, sig, acc)
-    assert acc[:, 0] == pytest.approx(axi.hoop_forces_numpy(x, rho, sig), rel=1e-14)
+    axi.hoop_forces(x, rho, sig, g, acc)
+    assert acc[:, 0] == pytest.approx(axi.hoop_forces_numpy(x, rho, sig, g), rel=1e-14)
     assert np.all(acc[:, 1] == 0.0)
+    barea = rng.uniform(0.01, 0.02, 50)
+    ring = np.zeros(50)
+    axi.ring_area(x, barea, ring)
+    assert ring == pytest.approx(axi.ring_area_numpy(x, barea), rel=1e-14)
+    mass, h0, dx0 = rng.uniform(0.5, 2.0, (3, 50))
+    adapt = rng.uniform(size=50) < 0.5
+    props = np.zeros((2, 10))
+    props[1, ADAPT_H] = 1.0
+    h = rng.uniform(0.5, 2.0, 50)
+    want = axi.adaptive_h_numpy(x, mass, rho * 1e-3, h0, dx0, adapt, 0.5, 4.0, h)
+    axi.adaptive_h(x, mass, rho * 1e-3, h0, dx0, adapt.astype(np.int32), props, 0.5, 4.0, h)
+    assert h == pytest.approx(want, rel=1e-14)
+
+
+def test_radial_gradient_matches_its_numpy_twin_and_is_one_off_the_mirrors():
+    """g (the kink correction of the flux r·σ at planes of constant r) against all-pairs
+    explicit images, with the axis, a mirror at r = R and one across z; 1 beyond 2h of
+    the r-planes, 0.44 on the lattice row next to the axis."""
+    dx, R = 0.1, 1.2
+    x = lattice([0.0, 0.0], [R, 0.8], dx)
+    x += np.random.default_rng(4).uniform(-0.05, 0.05, x.shape) * dx
+    mirrors = [(0, 0.0), (0, R), (1, 0.0)]
+    st = ParticleState.from_arrays(
+        2, x, 1000.0 * x[:, 0] * dx * dx, np.full(len(x), 1000.0), np.full(len(x), 1.3 * dx)
+    )
+    mat = [elastic_material(1e7, 0.25, 1000.0)]
+    sph = SPHSolver(st, mat, SPHConfig(symmetry=mirrors, axisymmetric=True))
+    s = sph.state
+    area = s.mass / (s.rho * s.x[:, 0])
+    want = axi.radial_gradient_numpy(s.x, area, s.h, sph._kid, mirrors)
+    assert sph._axi.grad_r == pytest.approx(want, rel=1e-12)
+    far = (s.x[:, 0] > 2.6 * dx + 0.01) & (s.x[:, 0] < R - 2.6 * dx - 0.01)
+    assert np.all(sph._axi.grad_r[far] == 1.0)
+    first = sph._axi.grad_r[s.x[:, 0] < dx]
+    assert np.all((first > 0.35) & (first < 0.65))  # jittered lattice (0.44 on the exact one)
+
+
+def test_uniform_stress_is_in_equilibrium_by_the_axis_and_across_the_gas_wall():
+    """Gas at p in a spherical cavity, the rock prestressed to the same isotropic −p:
+    every particle in equilibrium up to the kernel's lattice normalisation (|ρ r a| ≤
+    1.2 % of p, the divergence of r read as 1.0105; measured 1.05 %). Before the kink
+    correction g the row next to the axis read 55 % (hundreds of m/s in the gas within a
+    step), and with 2σ_gas on the one-sided gas–rock pairs, as in 2D, the gas by the wall
+    12 % (the cavity run went unstable); the (r_a + r_b)σ_gas pair balances it."""
+    case = pressurised_sphere(a=0.1, extent=0.2, dx=0.1 / 8, outer="sphere", axisymmetric=True)
+    st, p0, dx = case.state, case.meta["p0"], case.meta["dx"]
+    st.flags[:] = 0
+    table = MaterialTable(case.materials)
+    sig = np.zeros((st.n, 6))
+    sig[:, :3] = -p0
+    apply_stress(st, table, sig, select=st.mat == 0)
+    st.mass[:] = st.rho * st.x[:, 0] * dx * dx
+    sph = SPHSolver(st, table, case.config)
+    s = sph.state
+    inner = np.hypot(s.x[:, 0], s.x[:, 1]) < 0.2 - 3 * dx  # off the free surface
+    resid = np.abs(s.rho * s.x[:, 0] * np.linalg.norm(s.acc, axis=1))[inner] / p0
+    assert (s.mat[inner] == 1).sum() > 40
+    assert resid.max() < 0.012
 
 
 def test_axisymmetric_set_up_errors_name_the_field():
@@ -85,3 +151,80 @@ def test_axisymmetric_set_up_errors_name_the_field():
     st.x[0, 0] = -0.01
     with pytest.raises(InputError, match="r > 0"):
         SPHSolver(st, case.materials, case.config)
+
+
+# ---------------------------------------------------------------- dashpots, plane wave
+
+
+def test_dashpot_acceleration_goes_with_the_rings_area():
+    """A ring's Lysmer–Kuhlemeyer force ρ c_p v (r·barea) on its per-radian mass ρ r A:
+    the acceleration −c_p v barea/A of the 2D edge at every r (the solver takes r·barea;
+    with barea itself the force would fall as 1/r). The energy recorder's dashpot force
+    is the same force."""
+    case = axial_column(n=40, absorbing=True)
+    st = case.state
+    st.v[:] = (0.0, 0.1)  # rigid motion: no strain, only the dashpots act
+    sph = SPHSolver(st, case.materials, case.config)
+    s = sph.state
+    end = (s.flags & VISCOUS) != 0
+    assert end.sum() == 6
+    want = -case.meta["c_p"] * 0.1 / case.meta["dx"]
+    assert s.acc[end, 1] == pytest.approx(np.full(6, want), rel=1e-9)
+    assert np.abs(s.acc[~end]).max() < 1e-9 * abs(want)
+    rows = np.flatnonzero(end)
+    force = dashpot_force(sph, rows, s.v[rows])
+    assert force[:, 1] == pytest.approx(s.mass[rows] * want, rel=1e-9)
+
+
+def _axial_front(case):
+    """Speed of the front's midpoint (v_z = v0/4) between the two probes, and the largest
+    |v_r|/v0 at the end away from the column's ends (0.05 L < z < 0.95 L)."""
+    sim = case.simulation()
+    sph = sim.system("sph")
+    ids = np.asarray(case.meta["probes"])
+    hist, ts = [], []
+
+    def after(_sim, _k):
+        hist.append(sph.fields()["v"][ids, 1])
+        ts.append(sph.time)
+
+    march(sim, case.meta["t_end"], after)
+    hist, ts = np.array(hist), np.array(ts)
+    lvl = 0.25 * case.meta["v0"]
+    th = []
+    for j in range(2):
+        k = np.nonzero(hist[:, j] > lvl)[0][0]
+        th.append(np.interp(lvl, hist[k - 1 : k + 1, j], ts[k - 1 : k + 1]))
+    f = sph.fields()
+    body = (f["x"][:, 1] > 0.05) & (f["x"][:, 1] < 0.95)
+    vr = float(np.abs(f["v"][body, 0]).max()) / case.meta["v0"]
+    return (case.meta["probe_z"][1] - case.meta["probe_z"][0]) / (th[1] - th[0]), vr
+
+
+def test_plane_p_wave_along_the_axis():
+    """Uniaxial strain along the axis (column r < 6Δx, mirror at r = R, n = 200 along):
+    the front runs at c_p within 1 % (measured +0.93 %; n = 100: +0.78 %; the plane 2D
+    strip at n = 200: +1.0 %, the cubic kernel's lattice normalisation 1.0105), and the
+    hoop terms leave it plane: |v_r| ≤ 2 % of v0 (measured 0.9 %, the same 1 %
+    normalisation between the flux's σ_rr/r and the hoop σ_θθ/r)."""
+    speed, vr = _axial_front(axial_column(n=200))
+    assert speed == pytest.approx(axial_column(n=10).meta["c_p"], rel=0.01)
+    assert vr < 0.02
+
+
+@pytest.mark.parametrize("absorbing, want", [(True, 0.5), (False, 1.0)])
+def test_dashpot_end_takes_the_wave_without_reflection(absorbing, want):
+    """The front (v0/2) reaches the end z = L at 0.7 L/c_p; 0.15 L/c_p later the last
+    0.1 L move at v0/2 with dashpots there (matched impedance; measured 0.503 v0) and at
+    v0 at a free end (the reflection doubles it; measured 0.993 v0). With barea taken
+    as the ring's area (before the fix) the dashpots were 1/r too strong, the ring next
+    to the axis by a factor 1/(0.5Δx) = 200 m⁻¹ here: the run went unstable (runaway
+    velocity at step 53)."""
+    case = axial_column(n=100, absorbing=absorbing)
+    sim = case.simulation()
+    sph = sim.system("sph")
+    march(sim, 0.85 / case.meta["c_p"])
+    f = sph.fields()
+    end = f["x"][:, 1] > 0.9
+    mean = float(np.mean(f["v"][end, 1])) / case.meta["v0"]
+    assert mean == pytest.approx(want, abs=0.1 if not absorbing else 0.05)

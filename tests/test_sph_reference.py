@@ -67,6 +67,7 @@ def _compiled_rates(
     sym_on=None,
     sym_c=None,
     sgn=None,
+    ring=False,
 ):
     """The two compiled passes as the solver calls them (lists built at x, kinematics at
     x − hd·v, stress forces at x with the predicted velocity), back in input order:
@@ -145,6 +146,7 @@ def _compiled_rates(
         one_sided,
         acc,
         de_as,
+        ring,
     )
     inv = np.argsort(order)
     return tuple(o[inv] for o in (acc, de_av, de_as, rate, spin, xsph))
@@ -277,6 +279,30 @@ def test_rates_across_interfaces_and_mid_step_match_reference(dim, case, hd):
         one_sided=ratio,
     )
     got = _compiled_rates(dim, kid, x, v, acc0, mass, rho, c, h, mat, sig, rs, av, winv, hd, ratio)
+    _assert_rates_agree(got, ref, mat)
+
+
+def test_ring_interface_pairs_match_reference():
+    """Axisymmetric one-sided pairs (``ring``: the fluxes r·σ, the lighter particle's
+    stress at both rings, (r_a + r_b)σ_light): compiled against the all-pairs twin, 2D,
+    r = x > 0; and they differ from the plain 2σ_light pairs."""
+    dim, n, kid = 2, 120, kernels.WENDLAND_C2
+    rho_heavy, rho_light, ratio = INTERFACES["one_sided"]
+    rng, x, h, v, mass, rho, c, mat, sig, eps = _fields(
+        dim, n, 77, (rho_heavy, rho_light), eps=(0.3, 0.2)
+    )
+    x[:, 0] += 0.05  # r > 0
+    acc0 = rng.normal(0, 20.0, (n, dim))
+    rs = artificial_stress_numpy(sig, eps)
+    av = np.array([[1.0, 1.0], [0.5, 2.0]])
+    winv = 1.0 / kernels.shape_numpy(kid, dim, 1 / 1.3)[0]
+    args = (dim, x, v, mass, rho, c, h, mat, sig, rs, kid, av, 4, winv, 0.5)
+    ref = rates_numpy(*args, hd=0.02, acc=acc0, one_sided=ratio, ring=True)
+    plain = rates_numpy(*args, hd=0.02, acc=acc0, one_sided=ratio)
+    assert not np.allclose(ref[0], plain[0], rtol=1e-6)
+    got = _compiled_rates(
+        dim, kid, x, v, acc0, mass, rho, c, h, mat, sig, rs, av, winv, 0.02, ratio, ring=True
+    )
     _assert_rates_agree(got, ref, mat)
 
 

@@ -107,7 +107,10 @@ def dashpot_force(system, rows, v) -> np.ndarray:
     cs = np.sqrt(g / rho)
     n = st.bnormal[rows]
     vn = np.einsum("ij,ij->i", v, n)[:, None] * n
-    return -(rho * st.barea[rows])[:, None] * (cp[:, None] * vn + cs[:, None] * (v - vn))
+    area = st.barea[rows]
+    if getattr(getattr(system, "config", None), "axisymmetric", False):
+        area = area * st.x[rows, 0]  # the ring's area per radian (sph.axisymmetric)
+    return -(rho * area)[:, None] * (cp[:, None] * vn + cs[:, None] * (v - vn))
 
 
 def step_work(f0, v0, f1, v1, dt: float) -> float:

@@ -36,6 +36,12 @@ its own material's motion. With the symmetric coupling the light particle would 
 heavy material's stiffness through its own tiny inertia (an effective wave speed
 c_heavy·√(ρ_heavy/ρ_light), 45 × c_rock for air on rock), which no CFL step survives.
 Momentum and energy stay exactly conserved: the pair work goes into the lighter particle.
+With ``ring`` (axisymmetric, rockblast.sph.axisymmetric: σ holds the fluxes r·σ) the
+one-sided pair stress is (r_a + r_b)σ of the lighter particle, its stress carried to
+both rings: 2r_lightσ would leave the light side's Σ A_b (r_a + r_b)·∇W without the
+heavy neighbours' radii, and a gas at uniform pressure by the wall out of equilibrium
+with its hoop force (12 % of p/(ρr) measured, docs/sph.md). Momentum stays exact (the
+pair is still symmetric); energy to O(Δr/r) at the interface only (L keeps 2V_b).
 
 Neighbour entries ≥ N are mirror images through symmetry planes (neighbours.py). The
 dimension D is ``dimtag.ndim``, a compile-time constant, so each dimension compiles to
@@ -278,6 +284,7 @@ def stress_forces(
     one_sided,
     acc,
     de_as,
+    ring=False,
 ):
     """acc = stress (+ artificial stress) acceleration + ``acc_av``; de_as its heating,
     with ``v`` the predicted end-of-step velocity (see :func:`kinematics`)."""
@@ -323,8 +330,12 @@ def stress_forces(
                 rhob = rho[b]
                 if rhoa > one_sided * rhob:
                     ca_, cb_ = 0.0, 2.0
+                    if ring:  # fluxes r·σ: the lighter σ at both rings (r_a + r_b) σ_b
+                        cb_ = 1.0 + abs(xa) / abs(xb)
                 elif rhob > one_sided * rhoa:
                     ca_, cb_ = 2.0, 0.0
+                    if ring:
+                        ca_ = 1.0 + abs(xb) / abs(xa)
                 ra_, rb_ = ca_, cb_
             s0 = ca_ * sa0 + cb_ * sig[b, 0]
             s1 = s2 = s3 = s4 = s5 = 0.0

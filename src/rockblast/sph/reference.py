@@ -32,6 +32,7 @@ def rates_numpy(
     hd=0.0,
     acc=None,
     one_sided=10.0,
+    ring=False,
 ):
     """(acc, L, de_av, de_as, xsph): acc the total acceleration, L the (N, 3, 3) velocity
     gradient ∂v_i/∂x_j, de_av and de_as the viscous and artificial-stress heating.
@@ -41,7 +42,9 @@ def rates_numpy(
     v + hd·acc (``acc`` the previous acceleration, zero if None); the stress force at x.
     A pair of different materials whose densities differ by more than ``one_sided`` is
     one-sided: pair stress (and artificial stress) 2σ of the lighter particle, and only
-    the lighter particle counts it in L, with weight 2V_b.
+    the lighter particle counts it in L, with weight 2V_b. ``ring`` (axisymmetric: σ
+    holds the fluxes r·σ, r = x[:, 0] > 0): the one-sided pair stress is (r_a + r_b)σ of
+    the lighter particle, i.e. its flux times 1 + r_heavy/r_light; L as without.
     """
     n = x.shape[0]
     hb = 0.5 * (h[:, None] + h[None, :])
@@ -69,10 +72,15 @@ def rates_numpy(
     one = (mat[:, None] != mat[None, :]) & ((ra > one_sided * rb) | (rb > one_sided * ra))
     k_a = np.where(one, np.where(ra < rb, 2.0, 0.0), 1.0)
     k_b = np.where(one, np.where(rb < ra, 2.0, 0.0), 1.0)
+    k_la = k_a  # the velocity-gradient weights
+    if ring:
+        r_a, r_b = np.abs(x[:, 0])[:, None], np.abs(x[:, 0])[None, :]
+        k_a = np.where(one, np.where(ra < rb, 1.0 + r_b / r_a, 0.0), 1.0)
+        k_b = np.where(one, np.where(rb < ra, 1.0 + r_a / r_b, 0.0), 1.0)
 
     # kinematics pass, mid-step geometry
     dx, r, w, on, grad = pair_geometry(pad(x) - hd * v3)
-    lvel = -np.einsum("ab,b,abi,abj->aij", k_a, vol, dv, grad)
+    lvel = -np.einsum("ab,b,abi,abj->aij", k_la, vol, dv, grad)
     vr = (dv * dx).sum(-1)
     mu = hb * vr / (r**2 + 0.01 * hb**2)
     alpha = 0.5 * (av[mat, 0][:, None] + av[mat, 0][None, :])

@@ -204,7 +204,7 @@ class SPHSolver:
             s.vpred,
         )
         if self._axi is not None:
-            self._axi.hoop_rate(s, hd)
+            self._axi.hoop_rate(s, hd, self._lists())
 
     def _forces(self):
         s, cfg = self.state, self.config
@@ -235,12 +235,16 @@ class SPHSolver:
             cfg.one_sided_ratio,
             s.acc,
             s.de_as,
+            self._axi is not None,
         )
         if self._axi is not None:
-            self._axi.hoop_forces(s)
+            self._axi.hoop_forces(s, self._lists())
         if self._g.any():
             s.acc += self._g
         if np.any(s.flags & VISCOUS):
+            # axisymmetric: barea is the in-plane length, the ring's area r·barea per
+            # radian goes with the per-radian mass (rockblast.sph.axisymmetric)
+            barea = s.barea if self._axi is None else self._axi.ring_area(s)
             viscous_forces(
                 s.v,
                 s.rho,
@@ -250,12 +254,16 @@ class SPHSolver:
                 s.damage,
                 s.flags,
                 s.bnormal,
-                s.barea,
+                barea,
                 self.table.props,
                 s.acc,
             )
         for load in self.loads:
             load.apply(s, self._t_forces, s.acc)
+
+    def _lists(self):
+        """The neighbour lists and kernel, for passes outside interactions.py."""
+        return self._offsets, self._idx, self._sym_c, self._kid, self._sigma
 
     def _initial_rates(self):
         """Accelerations at the initial state, so that the first half-kick has them."""
@@ -351,6 +359,8 @@ class SPHSolver:
             cfg.h_range[1],
             s.vol,
         )
+        if self._axi is not None:  # h from the area in the plane, not the ring volume
+            self._axi.adaptive_h(s, t.props, cfg.h_range[0], cfg.h_range[1])
         self._maybe_rebuild()
 
     def forces(self, t_new: float) -> None:

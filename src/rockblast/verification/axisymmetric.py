@@ -139,3 +139,76 @@ def measured_period(case: Case, periods=2.2, cfl_dt=None):
     if cross.size < 2:
         return math.nan, cross.size
     return float(2.0 * np.mean(np.diff(cross))), int(cross.size)
+
+
+def axial_column(
+    n: int = 200,
+    length: float = 1.0,
+    layers: int = 6,
+    E: float = 50e9,
+    nu: float = 0.25,
+    rho: float = 2700.0,
+    v0: float = 0.1,
+    absorbing: bool = False,
+) -> Case:
+    """Uniaxial strain along the axis: a column r < R = ``layers``·Δx, 0 < z < length
+    (n particles along), the axis and a mirror at r = R (no radial motion at the
+    mirror), free ends; the part z < 0.3 L starts at v_z = v0, the rest at rest: the
+    axisymmetric twin of :func:`rockblast.verification.setups.elastic_strip`, fronts of
+    half the jump running at c_p = √((K + 4G/3)/ρ), with v_r = 0 for all time in the
+    continuum (σ_rr = σ_θθ, the hoop terms cancel the flux's). Probes on the middle ring
+    at 0.45 L and 0.65 L. ``absorbing``: Lysmer–Kuhlemeyer dashpots on the end z = L
+    (in-plane length Δx per particle, the solver takes the ring's r·Δx), which take the
+    front without reflection."""
+    from rockblast.sph.state import VISCOUS
+    from rockblast.verification.setups import _nearest, make_state
+
+    dx = length / n
+    R = layers * dx
+    x = lattice([0.0, 0.0], [R, length], dx)
+    v = np.zeros_like(x)
+    v[x[:, 1] < 0.3 * length, 1] = v0
+    st = make_state(x, dx, rho, v=v)
+    st.mass *= st.x[:, 0]  # rings: per radian
+    if absorbing:
+        end = st.x[:, 1] > length - dx
+        st.flags[end] |= VISCOUS
+        st.bnormal[end] = (0.0, 1.0)
+        st.barea[end] = dx
+    c_p = p_wave_speed(E, nu, rho)
+    mid = (layers // 2 + 0.5) * dx
+    probes = [_nearest(st, [mid, 0.45 * length]), _nearest(st, [mid, 0.65 * length])]
+    meta = {
+        "c_p": c_p,
+        "v0": v0,
+        "probes": probes,
+        "probe_z": [float(st.x[i, 1]) for i in probes],
+        "t_end": 0.45 * length / c_p,
+        "dx": dx,
+    }
+    cfg = SPHConfig(symmetry=[(0, 0.0), (0, R)], axisymmetric=True)
+    return Case(st, [elastic_material(E, nu, rho)], cfg, meta)
+
+
+def spherical_charge(material, radius: float = 0.05, n: int = 100) -> Case:
+    """A sphere of explosive of the given radius (n particles across it), lit at its
+    centre at t = 0, free outer surface: a quarter of the meridian plane (r, z) ≥ 0
+    with the axis and z = 0 mirrors, masses per radian. Programmed burn from the
+    material's D and P_CJ as :func:`rockblast.verification.setups.detonation_tube`
+    (e = E0/ρ0, t_l = |x|/D): a diverging spherical front that runs at D."""
+    from rockblast.materials.programmed_burn import lighting_times
+    from rockblast.materials.table import SolverMaterial
+    from rockblast.verification.setups import make_state
+
+    eos = material.eos
+    rho0 = eos.rho0
+    dx = radius / n
+    x = lattice([0.0, 0.0], [radius, radius], dx)
+    x = x[np.hypot(x[:, 0], x[:, 1]) < radius]
+    st = make_state(x, dx, rho0, e=eos.E0 / rho0)
+    st.mass *= st.x[:, 0]  # rings: per radian
+    st.t_light[:] = lighting_times(x, np.zeros((1, 2)), [0.0], material.burn.D)
+    spec = SolverMaterial(material.name, eos, burn=material.burn)
+    cfg = SPHConfig(symmetry=[(0, 0.0), (1, 0.0)], axisymmetric=True)
+    meta = {"D": material.burn.D, "P_CJ": material.burn.P_CJ, "radius": radius, "dx": dx}
+    return Case(st, [spec], cfg, meta)

@@ -227,27 +227,36 @@ def pressurised_sphere(
     loading: str = "gas",
     artificial_stress: bool = True,
     dim: int = 3,
+    axisymmetric: bool = False,
 ) -> Case:
     """Octant (``full_z``: half) of an elastic body with a spherical cavity at p0 (module
     docstring); ``dim=2``: the plane-strain twin, a quarter with a cylindrical cavity.
     ``outer``: "cube" (0 ≤ x_k ≤ extent, dashpot faces) or "sphere" (r < extent, dashpot
     surface); ``loading``: "gas" (the cavity filled with ideal gas at p0, density ratio
     ``ratio``) or "wall" (the cavity empty, a step pressure p0 on its staircase faces,
-    :func:`cavity_wall`). ``meta``: a, p0, c_p, c_s, G, rho, extent, dx, the read radii
-    (in units of a), ``t_read``, ``t_reflect`` and ``probe`` (the particle nearest the
-    diagonal point at 1.5a, for peak-velocity comparisons)."""
+    :func:`cavity_wall`). ``axisymmetric``: the same sphere (dim = 3) as a quarter of
+    its meridian plane (r, z) = (x, y) ≥ 0 with the axis and z = 0 mirrors (a quarter
+    disc for "sphere", a cylinder's quarter section for "cube"), masses per radian ρ r
+    Δx², gas loading (the borehole load has no axisymmetric form yet); its dashpot
+    lengths are in-plane, the solver takes the ring's r·barea. ``meta``: a, p0, c_p, c_s,
+    G, rho, extent, dx, the read radii (in units of a), ``t_read``, ``t_reflect``,
+    ``probe`` (the particle nearest the diagonal point at 1.5a, for peak-velocity
+    comparisons) and ``axisymmetric``."""
     if dim not in (2, 3):
         raise ValueError(f"dim must be 2 or 3, not {dim}")
     if full_z and dim != 3:
         raise ValueError("full_z needs dim = 3")
+    if axisymmetric and (dim != 3 or full_z or loading != "gas"):
+        raise ValueError("axisymmetric is the sphere (dim = 3, no full_z) with gas loading")
     if outer not in ("cube", "sphere"):
         raise ValueError(f"outer must be 'cube' or 'sphere', not {outer!r}")
     if loading not in ("gas", "wall"):
         raise ValueError(f"loading must be 'gas' or 'wall', not {loading!r}")
-    lo = [0.0] * dim
+    space = 2 if axisymmetric else dim  # the state's dimension
+    lo = [0.0] * space
     if full_z:
         lo[2] = -extent
-    x = lattice(lo, [extent] * dim, dx)
+    x = lattice(lo, [extent] * space, dx)
     r = np.sqrt((x**2).sum(1))
     if outer == "sphere":
         x, r = x[r < extent], r[r < extent]
@@ -259,13 +268,16 @@ def pressurised_sphere(
     rho_gas = rho / ratio
     e = np.where(gas, p0 / ((GAMMA_GAS - 1.0) * rho_gas), 0.0)
     st = make_state(x, dx, np.where(gas, rho_gas, rho), mat=np.where(gas, 1, 0), e=e)
+    if axisymmetric:
+        st.mass *= st.x[:, 0]  # rings: mass per radian ρ r Δx² (sph.axisymmetric)
     if outer == "sphere":
         # the body's share of the sphere's surface: an octant (1/8 of 4πb²), a half-space
         # quarter (1/4), in 2D a quarter of the circle (2πb/4)
         area = 4.0 * math.pi * extent**2 * (0.25 if full_z else 0.125)
-        viscous_sphere(st, extent, dx, area if dim == 3 else 0.5 * math.pi * extent)
+        # axisymmetric: the in-plane quarter circle, the solver takes r·barea per radian
+        viscous_sphere(st, extent, dx, area if space == 3 else 0.5 * math.pi * extent)
     else:
-        faces = [(k, extent, 1) for k in range(dim)]
+        faces = [(k, extent, 1) for k in range(space)]
         if full_z:
             faces.append((2, -extent, -1))
         viscous_faces(st, faces, dx)
@@ -275,7 +287,7 @@ def pressurised_sphere(
         loads.append(BoreholeLoad(wall, None, st.x[wall.particle], dx, history=history))
     else:
         mats.append(SolverMaterial("gas", IdealGasEOS(rho0=rho_gas, gamma=GAMMA_GAS)))
-    mirrors = [(k, 0.0) for k in range(dim) if not (full_z and k == 2)]
+    mirrors = [(k, 0.0) for k in range(space) if not (full_z and k == 2)]
     c_p = p_wave_speed(E, nu, rho)
     G = E / (2.0 * (1.0 + nu))
     c_s = math.sqrt(G / rho)
@@ -285,7 +297,7 @@ def pressurised_sphere(
     # the test against sharpe_stresses). A reflection off a face at distance L comes back
     # to radius r no sooner than (2L − a − r)/c_p.
     t_read = (r_far - a) / c_p + 8.0 * a / c_p
-    probe = _nearest(st, np.full(dim, 1.5 * a / math.sqrt(dim)))
+    probe = _nearest(st, np.full(space, 1.5 * a / math.sqrt(space)))
     meta = {
         "a": a,
         "p0": p0,
@@ -299,15 +311,20 @@ def pressurised_sphere(
         "t_read": t_read,
         "t_reflect": (2.0 * extent - a - r_far) / c_p,
         "probe": probe,
+        "axisymmetric": axisymmetric,
     }
-    cfg = SPHConfig(symmetry=mirrors, artificial_stress=artificial_stress)
+    cfg = SPHConfig(
+        symmetry=mirrors, artificial_stress=artificial_stress, axisymmetric=axisymmetric
+    )
     return Case(st, mats, cfg, meta, loads=loads)
 
 
-def radial_hoop(x, stress):
+def radial_hoop(x, stress, axisymmetric: bool = False):
     """Radial and hoop stress (σ_r, σ_θ) about the origin of Voigt stresses (xx, yy, zz,
     xy, yz, zx) at points x (N, dim): σ_r = r̂·σ·r̂; σ_θ = (tr σ − σ_r)/2 in 3D (the mean
-    of the two hoop stresses), σ_xx + σ_yy − σ_r in 2D (the in-plane hoop stress)."""
+    of the two hoop stresses), σ_xx + σ_yy − σ_r in 2D (the in-plane hoop stress).
+    ``axisymmetric``: x in the meridian plane (r, z), the zz slot σ_θθ: the 3D form (the
+    mean of the meridional hoop stress and σ_θθ)."""
     dim = x.shape[1]
     n = x / np.sqrt((x**2).sum(1))[:, None]
     s = stress
@@ -316,17 +333,18 @@ def radial_hoop(x, stress):
     for k, i, j in pairs:
         if i < dim and j < dim:
             srr += (1.0 if i == j else 2.0) * s[:, k] * n[:, i] * n[:, j]
-    if dim == 3:
+    if dim == 3 or axisymmetric:
         return srr, 0.5 * (s[:, 0] + s[:, 1] + s[:, 2] - srr)
     return srr, s[:, 0] + s[:, 1] - srr
 
 
-def shell_medians(fields, a: float, radii, half_width: float = 0.05):
+def shell_medians(fields, a: float, radii, half_width: float = 0.05, axisymmetric=False):
     """Medians of σ_r and σ_θ over the rock particles with |r/a − ρ_k| < half_width for each
-    ρ_k in ``radii``: lists (σ_r, σ_θ), one value per radius."""
+    ρ_k in ``radii``: lists (σ_r, σ_θ), one value per radius (``axisymmetric``: see
+    :func:`radial_hoop`)."""
     x, rock = fields["x"], fields["material"] == 0
     r = np.sqrt((x**2).sum(1))
-    srr, stt = radial_hoop(x, fields["stress"])
+    srr, stt = radial_hoop(x, fields["stress"], axisymmetric)
     out_r, out_t = [], []
     for rr in radii:
         sel = rock & (np.abs(r / a - rr) < half_width)
@@ -348,6 +366,7 @@ def run_pressurised_sphere(case: Case, t_end: float | None = None, every: int = 
     sph = sim.system("sph")
     radii = m["read_radii"]
     probe = m["probe"]
+    axi = bool(m.get("axisymmetric", False))
     rec = {"t": [], "srr": [], "stt": [], "probe_t": [], "probe_vr": []}
 
     def after_step(_sim, k):
@@ -357,7 +376,7 @@ def run_pressurised_sphere(case: Case, t_end: float | None = None, every: int = 
         rec["probe_t"].append(sph.time)
         rec["probe_vr"].append(float(st.v[i] @ rhat))
         if k % every == 0:
-            sr, stt = shell_medians(sph.fields(), m["a"], radii)
+            sr, stt = shell_medians(sph.fields(), m["a"], radii, axisymmetric=axi)
             rec["t"].append(sph.time)
             rec["srr"].append(sr)
             rec["stt"].append(stt)
