@@ -121,12 +121,13 @@ def test_radial_gradient_matches_its_numpy_twin_and_is_one_off_the_mirrors():
 
 
 def test_uniform_stress_is_in_equilibrium_by_the_axis_and_across_the_gas_wall():
-    """Gas at p in a spherical cavity, the rock prestressed to the same isotropic −p:
-    every particle in equilibrium up to the kernel's lattice normalisation (|ρ r a| ≤
-    1.2 % of p, the divergence of r read as 1.0105; measured 1.05 %). Before the kink
-    correction g the row next to the axis read 55 % (hundreds of m/s in the gas within a
-    step), and with 2σ_gas on the one-sided gas–rock pairs, as in 2D, the gas by the wall
-    12 % (the cavity run went unstable); the (r_a + r_b)σ_gas pair balances it."""
+    """Gas at p in a spherical cavity, the rock prestressed to the same isotropic −p: every
+    particle in equilibrium up to the kernel's lattice normalisation (|ρ r a| ≤ 1.2
+    % of p, the divergence of r read as 1.0105; measured 1.05 %). Before the kink
+    correction g the row next to the axis read 55 % (hundreds of m/s in the gas
+    within a step), and with 2σ_gas on the one-sided gas–rock pairs, as in 2D, the
+    gas by the wall 49 % (rock side 52 %; the cavity run went unstable); the (r_a +
+    r_b)σ_gas pair balances it."""
     case = pressurised_sphere(a=0.1, extent=0.2, dx=0.1 / 8, outer="sphere", axisymmetric=True)
     st, p0, dx = case.state, case.meta["p0"], case.meta["dx"]
     st.flags[:] = 0

@@ -40,8 +40,9 @@ With ``ring`` (axisymmetric, rockblast.sph.axisymmetric: σ holds the fluxes r·
 one-sided pair stress is (r_a + r_b)σ of the lighter particle, its stress carried to
 both rings: 2r_lightσ would leave the light side's Σ A_b (r_a + r_b)·∇W without the
 heavy neighbours' radii, and a gas at uniform pressure by the wall out of equilibrium
-with its hoop force (12 % of p/(ρr) measured, docs/sph.md). Momentum stays exact (the
-pair is still symmetric); energy to O(Δr/r) at the interface only (L keeps 2V_b).
+with its hoop force (49 % of p/(ρr) measured, 52 % on the rock side; docs/sph.md).
+Momentum stays exact (the pair is still symmetric); energy to O(Δr/r) at the interface
+only (L keeps 2V_b).
 
 Neighbour entries ≥ N are mirror images through symmetry planes (neighbours.py). The
 dimension D is ``dimtag.ndim``, a compile-time constant, so each dimension compiles to
