@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from rockblast.errors import InputError
+from rockblast.materials.library import get_material
 from rockblast.materials.table import ADAPT_H, MaterialTable
 from rockblast.run.step import march
 from rockblast.simulation.energy import dashpot_force
@@ -14,9 +15,20 @@ from rockblast.sph import axisymmetric as axi
 from rockblast.sph.boundaries import apply_stress
 from rockblast.sph.solver import SPHConfig, SPHSolver
 from rockblast.sph.state import VISCOUS, ParticleState
-from rockblast.verification.axisymmetric import axial_column, breathing_body, measured_period
+from rockblast.verification.axisymmetric import (
+    axial_column,
+    breathing_body,
+    measured_period,
+    spherical_charge,
+)
 from rockblast.verification.setups import elastic_material, lattice
-from rockblast.verification.sphere import pressurised_sphere
+from rockblast.verification.sphere import (
+    effective_radius,
+    pressurised_sphere,
+    run_pressurised_sphere,
+    shell_medians,
+    thick_sphere,
+)
 
 
 @pytest.mark.parametrize(
@@ -229,3 +241,110 @@ def test_dashpot_end_takes_the_wave_without_reflection(absorbing, want):
     end = f["x"][:, 1] > 0.9
     mean = float(np.mean(f["v"][end, 1])) / case.meta["v0"]
     assert mean == pytest.approx(want, abs=0.1 if not absorbing else 0.05)
+
+
+# ---------------------------------------------------------------- spherical cavity
+
+
+def _cavity(n, dim=3, axisymmetric=True, t_over=14.0):
+    """Gas-filled spherical cavity a = nΔx, b = 4a, dashpot surface, artificial stress
+    off, settled at t_over a/c_p (as tests/test_sph_3d.py reads the 3D octant): (the
+    measured σ_r, σ_θ over the free thick shell at 1.5, 2, 2.5a; the fitted cavity
+    offset in Δx; the residuals about the shell of that radius)."""
+    a = 0.1
+    case = pressurised_sphere(
+        a=a,
+        extent=4 * a,
+        dx=a / n,
+        outer="sphere",
+        read_radii=(1.5, 2.0, 2.5),
+        artificial_stress=False,
+        dim=dim,
+        axisymmetric=axisymmetric,
+    )
+    m = case.meta
+    out = run_pressurised_sphere(case, t_end=t_over * a / m["c_p"], every=10**9)
+    sr, st = (
+        np.array(v)
+        for v in shell_medians(out["fields"], a, m["read_radii"], axisymmetric=axisymmetric)
+    )
+    r, b = np.array(m["read_radii"]) * a, 4 * a
+    tr, tt = thick_sphere(m["p0"], a, b, r)
+    ae = effective_radius(sr, st, r, m["p0"], a, b, 3)
+    er, et = thick_sphere(m["p0"], ae, b, r)
+    return np.r_[sr / tr, st / tt], (ae - a) / m["dx"], np.r_[sr / er, st / et] - 1.0
+
+
+def test_spherical_cavity_within_5_percent_of_the_thick_shell_at_24_spacings():
+    """The 3D octant's pressurised cavity (gas 2000:1 at p, b = 4a, dashpots on the
+    sphere r = b) as a quarter of the meridian plane, a = 24Δx (7 242 rings, ~8 s):
+    σ_r and σ_θ at 1.5, 2, 2.5a within 5 % of the free thick shell (Lamé; measured
+    +1.5 … +4.5 %), the 5 % the 3D octant would need ~3·10⁵ particles for. The field is
+    the shell of a cavity a + δΔx: δ = 0.24 (bounds 0.1–0.5; 3D 0.35–0.42, 2D
+    0.44–0.50), within 1.5 % once fitted (bound 3 %)."""
+    ratio, off, resid = _cavity(24)
+    assert np.allclose(ratio, 1.0, atol=0.05)
+    assert np.all(ratio > 1.0)  # the offset is outward, as in 2D and 3D
+    assert 0.1 < off < 0.5
+    assert np.abs(resid).max() < 0.03
+
+
+@pytest.mark.validation
+def test_spherical_cavity_axisymmetric_against_the_3d_octant():
+    """The same cavity at a = 6Δx and 8Δx, axisymmetric against the 3D octant (7 232 and
+    17 172 particles, ~1 min): both read high by the surface offset, the
+    axisymmetric field by less (δ = 0.22, 0.33 against 0.35, 0.38); the six stresses
+    agree within 10 % (measured: −2.8 … −9.4 % at 6Δx, −8.0 … +3.6 % at 8Δx) and their
+    means within 7 % (−6.2 %, −2.2 %): the cross-check converges as the offsets'
+    difference, (δ₃ − δ_axi)·3Δx/a."""
+    for n, mean_tol in ((6, 0.07), (8, 0.04)):
+        r_axi, off_axi, _ = _cavity(n)
+        r_3d, off_3d, _ = _cavity(n, axisymmetric=False)
+        assert 0.15 < off_axi < 0.5 and 0.3 < off_3d < 0.5
+        assert np.allclose(r_axi / r_3d, 1.0, atol=0.10)
+        assert abs(r_axi.mean() / r_3d.mean() - 1.0) < mean_tol
+
+
+# ---------------------------------------------------------------- spherical detonation
+
+
+def _spherical_front(n):
+    """Front radius (the outermost particle above P_CJ/2) against time of a TNT sphere
+    of radius 5 cm lit at its centre, to 0.8 R/D; its slope over the last two thirds of
+    the run over D, and the mean peak pressure over P_CJ there."""
+    case = spherical_charge(get_material("tnt"), radius=0.05, n=n)
+    sim = case.simulation()
+    sph = sim.system("sph")
+    D, P = case.meta["D"], case.meta["P_CJ"]
+    rows = []
+
+    def after(_sim, k):
+        if k % 5 == 0:
+            f = sph.fields()
+            R = np.hypot(f["x"][:, 0], f["x"][:, 1])
+            hot = f["p"] > 0.5 * P
+            if hot.any():
+                rows.append((sph.time, R[hot].max(), f["p"].max()))
+
+    march(sim, 0.8 * 0.05 / D, after)
+    fr = np.array(rows)
+    k = len(fr) // 3
+    return np.polyfit(fr[k:, 0], fr[k:, 1], 1)[0] / D, float(fr[k:, 2].mean()) / P
+
+
+def test_spherical_detonation_runs_at_the_vod():
+    """A TNT sphere (5 cm, 100 particles across the radius, 7 857 rings, programmed burn
+    as the plane columns) lit at its centre: the front's radius grows at the VOD within
+    2 % (measured +0.34 %; 50 across: +0.81 %, 200: +0.14 %). The diverging front's
+    peak stands below P_CJ (measured 0.72; the smeared front and the spherical Taylor
+    wave's steeper fall), bounded loosely."""
+    speed, peak = _spherical_front(100)
+    assert speed == pytest.approx(1.0, abs=0.02)
+    assert 0.5 < peak < 1.1
+
+
+@pytest.mark.validation
+def test_spherical_detonation_converges_to_the_vod():
+    """200 particles across the radius (31 000 rings): +0.14 % (bound 1 %)."""
+    speed, _ = _spherical_front(200)
+    assert speed == pytest.approx(1.0, abs=0.01)
