@@ -351,3 +351,27 @@ def test_spherical_detonation_converges_to_the_vod():
     """200 particles across the radius (31 000 rings): +0.14 % (bound 1 %)."""
     speed, _ = _spherical_front(200)
     assert speed == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.mark.parametrize(
+    "kw", [{"dim": 2}, {"full_z": True}, {"loading": "wall"}], ids=["dim", "full_z", "wall"]
+)
+def test_axisymmetric_cavity_names_unsupported_options(kw):
+    """The axisymmetric cavity is the sphere (dim 3) with gas loading: the plane-strain
+    twin, the doubled body and the wall load (no axisymmetric borehole load yet) are
+    refused by name."""
+    with pytest.raises(ValueError, match="axisymmetric"):
+        pressurised_sphere(axisymmetric=True, **kw)
+
+
+def test_axisymmetric_cavity_masses_are_per_radian():
+    """Σm over the rock rings is the mass per radian of the half shell z ≥ 0,
+    ∫∫ ρ r dr dz = ρ (b³ − a³)/3 (= its mass ρ (2π/3)(b³ − a³) over 2π), to the
+    lattice's staircase (measured +0.4 %, bound 2 %)."""
+    a, b = 0.1, 0.4
+    case = pressurised_sphere(a=a, extent=b, dx=a / 8, outer="sphere", axisymmetric=True)
+    st, rho = case.state, case.meta["rho"]
+    rock = st.mat == 0
+    want = rho * (b**3 - a**3) / 3.0  # ∫∫ ρ r dr dz over the quarter annulus
+    assert float(st.mass[rock].sum()) == pytest.approx(want, rel=0.02)
+    assert case.config.axisymmetric and (0, 0.0) in case.config.symmetry
