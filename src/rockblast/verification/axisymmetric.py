@@ -1,7 +1,10 @@
 """Axisymmetric SPH verification set-ups (rockblast.sph.axisymmetric) with their closed
 forms: the breathing vibration of a free elastic sphere, and of a long free cylinder
 (axisymmetric, a slice between two mirror planes across the axis) against that of a free
-disc in plane strain (the same closed form, and the same test for the plain 2D passes).
+disc in plane strain (the same closed form, and the same test for the plain 2D passes);
+a plane P-wave along the axis in uniaxial strain (:func:`axial_column`, optionally with
+a dashpot end); a centrally lit sphere of explosive (:func:`spherical_charge`). The
+pressurised spherical cavity is rockblast.verification.sphere's, ``axisymmetric=True``.
 
 Breathing modes: u_r = U j₁(kR) (sphere) or U J₁(kR) (plane-strain disc) with a free
 surface σ_rr(a) = 0 give (Love, A Treatise on the Mathematical Theory of Elasticity, §§
