@@ -15,6 +15,7 @@ so each ring's peak must lie in [0.85 f_b σ_shock, 1.15 σ_wave]."""
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem.blast_model import Hole, attenuation, build, kirsch
 from rockblast.dem.bonded import BondParams
 from rockblast.dem.expansion import CosinePulse, radial_force
@@ -22,10 +23,7 @@ from rockblast.dem.measure import ring_stress
 from rockblast.dem.specimen import pack
 from rockblast.errors import InputError
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 # sandstone_bonded's E, ν from the uniaxial test of docs/dem.md (65.3 GPa, 0.14)
 E_MACRO, NU = 65.3e9, 0.14
 A, P, S0 = 0.143, 10e6, 5e6

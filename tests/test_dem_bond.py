@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem import bond, discs
 from rockblast.dem import bond_kernels as nb
 from rockblast.dem import reference as ref
@@ -15,10 +16,7 @@ from rockblast.errors import InputError
 
 RHO, R = 2600.0, 0.01
 # sandstone_bonded's micro-parameters (Cui et al. 2023), no local damping
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 HEAVY = 1e12  # mass and inertia factor of a disc that is driven at a set velocity
 
 

@@ -6,15 +6,12 @@ import math
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem import discs
 from rockblast.dem.bonded import BondedDEMSystem, BondParams, make_bonds
 
 R, RHO, E_BAR = 0.01, 2600.0, 42e9
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=E_BAR,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-    local_damping=0.0,
-)  # fmt: skip
+SAND = sandstone_micro(bond_modulus=E_BAR, local_damping=0.0)
 BETA_L = 1.8751040687  # first root of cos βL cosh βL = −1 (clamped–free beam)
 
 

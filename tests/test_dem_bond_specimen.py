@@ -6,15 +6,13 @@ import math
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem import discs
 from rockblast.dem.bonded import BondedDEMSystem, BondParams
 from rockblast.dem.specimen import contact_stress, draw_radii, pack
 from rockblast.errors import InputError
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 BOX = (0.04, 0.04, 1.0e-3, 1.66e-3)  # width, height, r_min, r_max (m)
 
 

@@ -7,14 +7,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem import discs
 from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds
 from rockblast.dem.specimen import pack
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 W, H, R_MIN, R_MAX, RHO = 0.12, 0.016, 1.0e-3, 1.66e-3, 2600.0  # a bar 45 × 6 discs
 
 

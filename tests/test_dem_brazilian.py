@@ -7,14 +7,12 @@ import math
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem.bonded import BondParams
 from rockblast.dem.brazilian import brazilian, flamant_disc_mean, flamant_disc_stress
 from rockblast.dem.specimen import pack
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 D, P = 0.1, 1.0e5
 
 

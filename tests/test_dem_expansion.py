@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds
 from rockblast.dem.expansion import (
     CosinePulse,
@@ -23,10 +24,7 @@ from rockblast.dem.specimen import pack
 from rockblast.dem.state import discs
 from rockblast.errors import InputError
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 RHO, C, A = 2600.0, (0.2, 0.2), 0.07  # a 0.4 m square block, discs 12.5–20 mm, hole 7 cm
 
 

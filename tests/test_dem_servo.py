@@ -4,6 +4,7 @@ the measuring-circle stress (rockblast.dem.measure) agrees with the walls' force
 import numpy as np
 import pytest
 
+from conftest import sandstone_micro
 from rockblast.dem.bonded import BondedDEMSystem, BondParams
 from rockblast.dem.measure import average_stress, contact_forces, radial_hoop
 from rockblast.dem.servo import ServoBox, settle
@@ -11,10 +12,7 @@ from rockblast.dem.specimen import pack
 from rockblast.dem.state import discs
 from rockblast.errors import InputError
 
-SAND = dict(
-    effective_modulus=51e9, stiffness_ratio=1.0, friction=1.0, bond_modulus=42e9,
-    bond_stiffness_ratio=1.0, tensile_strength=30e6, cohesion=350e6, friction_angle=65.0,
-)  # fmt: skip
+SAND = sandstone_micro()
 W, RHO, TARGET = 0.4, 2600.0, 5e6
 
 
