@@ -41,3 +41,28 @@ def cli_group():
 
     study_cmds.register(group)
     return group
+
+
+BAR = (0.12, 0.016, 1.0e-3, 1.66e-3, 2600.0)  # W, H, r_min, r_max, ρ: a bar 45 × 6 discs
+
+
+def packed_bar():
+    """The packed sandstone_bonded bar (:data:`BAR`), freed from its box and brought to
+    rest with local damping (3000 steps, no bond broken): (x, r, bonds, dt, ρ_bulk)."""
+    import numpy as np
+
+    from rockblast.dem import discs
+    from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds
+    from rockblast.dem.specimen import pack
+
+    w, h, r_min, r_max, rho = BAR
+    p = BondParams(**sandstone_micro())
+    sp = pack(w, h, r_min, r_max, 0.16, rho, p, seed=1, sigma0=1e6)
+    st = discs(sp.state.x.copy(), sp.state.r, rho)
+    b = sp.bonds
+    bonds = Bonds(b.pair.copy(), b.force.copy(), b.geo.copy(), b.strength.copy())
+    system = BondedDEMSystem(st, p, bonds=bonds, gravity=(0.0, 0.0))
+    dt = system.stable_dt()
+    system.advance(3000, dt)
+    assert not system.breaks["i"]
+    return st.x.copy(), st.r.copy(), system.bonds, dt, float(np.sum(st.mass)) / (w * h)

@@ -7,13 +7,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conftest import sandstone_micro
+from conftest import BAR, packed_bar, sandstone_micro
 from rockblast.dem import discs
 from rockblast.dem.bonded import BondedDEMSystem, BondParams, Bonds
-from rockblast.dem.specimen import pack
 
 SAND = sandstone_micro()
-W, H, R_MIN, R_MAX, RHO = 0.12, 0.016, 1.0e-3, 1.66e-3, 2600.0  # a bar 45 × 6 discs
+W, H, R_MIN, R_MAX, RHO = BAR  # a bar 45 × 6 discs
 
 
 def _copy(b):
@@ -22,15 +21,8 @@ def _copy(b):
 
 @pytest.fixture(scope="module")
 def bar():
-    """The packed bar, freed from its box and brought to rest with local damping."""
-    p = BondParams(**SAND)
-    sp = pack(W, H, R_MIN, R_MAX, 0.16, RHO, p, seed=1, sigma0=1e6)
-    st = discs(sp.state.x, sp.state.r, RHO)
-    system = BondedDEMSystem(st, p, bonds=_copy(sp.bonds), gravity=(0.0, 0.0))
-    dt = system.stable_dt()
-    system.advance(3000, dt)
-    assert not system.breaks["i"]
-    return st.x.copy(), st.r.copy(), system.bonds, dt, float(np.sum(st.mass)) / (W * H)
+    """The packed bar (conftest.packed_bar)."""
+    return packed_bar()
 
 
 def _driven(bar, alpha, driven_end):
