@@ -182,6 +182,9 @@ def _cavity(n, dim, t_over=14.0):
     return np.r_[sr / tr, st / tt], (ae - a) / m["dx"], np.r_[sr / er, st / et] - 1.0
 
 
+# validation tier (39 s with a cold compile cache): the default tier checks the spherical
+# cavity against the closed form in axisymmetric form (tests/test_sph_axisymmetric.py)
+@pytest.mark.validation
 def test_spherical_cavity_settles_on_the_thick_shell_of_the_2d_offset():
     """Quasi-static spherical cavity (the octant, a = 6Δx, b = 4a, gas at p; dashpots on
     the outer sphere damp the waves and carry no static load, so the field settles on the

@@ -101,6 +101,8 @@ def wave_runs_3d():
     return out
 
 
+# validation tier (≈ 45 s with a cold compile cache); the 2D tie is checked by default
+@pytest.mark.validation
 def test_p_wave_crosses_a_3d_interface_to_hexes(wave_runs_3d):
     """3D tie (ghosts in hexes, bilinear faces): reflected amplitude < 3 % of the incident
     (measured 1.3 %; SPH alone 0.09 %), peak arrival within 1 % of the all-SPH run
