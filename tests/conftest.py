@@ -66,3 +66,19 @@ def packed_bar():
     system.advance(3000, dt)
     assert not system.breaks["i"]
     return st.x.copy(), st.r.copy(), system.bonds, dt, float(np.sum(st.mass)) / (w * h)
+
+
+def key_paths(obj, prefix="", rename=None):
+    """Dotted key paths of a summary: rows of a list of dicts as ``key[].field``;
+    ``rename(prefix, key)`` names a key as the docs list it (e.g. keys that are the
+    case's material names as ``NAME``)."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            k = rename(prefix, k) if rename else k
+            yield prefix + k
+            yield from key_paths(v, prefix + k + ".", rename)
+    elif isinstance(obj, list) and obj and isinstance(obj[0], dict):
+        for row in obj:
+            for k, v in row.items():
+                yield f"{prefix[:-1]}[].{k}"
+                yield from key_paths(v, f"{prefix[:-1]}[].{k}.", rename)

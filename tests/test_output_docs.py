@@ -10,6 +10,7 @@ from pathlib import Path
 import h5py
 import pytest
 
+from conftest import key_paths
 from rockblast.blast import run_blast
 from rockblast.design import design_from_dict, load_design
 from rockblast.io.csv import read_history_csv
@@ -41,21 +42,10 @@ def quick(tmp_path_factory):
     return summary, out
 
 
-def _paths(obj, prefix=""):
-    """Dotted key paths; rows of a list of dicts as ``key[].field``; the material counts
-    (keyed by the case's material names) as ``materials.NAME``."""
-    if prefix == "materials.":
-        yield "materials.NAME"
-        return
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            yield prefix + k
-            yield from _paths(v, prefix + k + ".")
-    elif isinstance(obj, list) and obj and isinstance(obj[0], dict):
-        for row in obj:
-            for k, v in row.items():
-                yield f"{prefix[:-1]}[].{k}"
-                yield from _paths(v, f"{prefix[:-1]}[].{k}.")
+def _paths(obj):
+    """Summary key paths; the material counts (keyed by the case's material names) as
+    ``materials.NAME``."""
+    return key_paths(obj, rename=lambda prefix, k: "NAME" if prefix == "materials." else k)
 
 
 def test_every_summary_key_is_documented(quick):

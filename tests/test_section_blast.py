@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from conftest import key_paths
 from rockblast.analysis.bonded import (
     break_history,
     crack_segments,
@@ -105,19 +106,14 @@ def _section_doc() -> str:
     return DOC[start : nxt if nxt >= 0 else len(DOC)]
 
 
-def _paths(obj, prefix=""):
-    """Dotted key paths (rows of a list of dicts as ``key[].field``; the layers' roses,
-    keyed layer0, layer1, …, as ``contact_rose.layerK``)."""
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            k = "layerK" if prefix == "contact_rose." and k.startswith("layer") else k
-            yield prefix + k
-            yield from _paths(v, prefix + k + ".")
-    elif isinstance(obj, list) and obj and isinstance(obj[0], dict):
-        for row in obj:
-            for k, v in row.items():
-                yield f"{prefix[:-1]}[].{k}"
-                yield from _paths(v, f"{prefix[:-1]}[].{k}.")
+def _paths(obj):
+    """Summary key paths; the layers' roses (keyed layer0, layer1, …) as
+    ``contact_rose.layerK``."""
+
+    def rename(prefix, k):
+        return "layerK" if prefix == "contact_rose." and k.startswith("layer") else k
+
+    return key_paths(obj, rename=rename)
 
 
 def test_every_summary_key_file_and_energy_column_is_documented(quick):

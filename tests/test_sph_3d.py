@@ -8,7 +8,12 @@ import pytest
 
 from rockblast.materials.library import get_material
 from rockblast.run.step import guarded_step, march
-from rockblast.verification.setups import detonation_tube, elastic_block, elastic_strip
+from rockblast.verification.setups import (
+    detonation_tube,
+    elastic_block,
+    elastic_strip,
+    front_speed,
+)
 from rockblast.verification.sphere import (
     effective_radius,
     lame_sphere,
@@ -21,25 +26,8 @@ from rockblast.verification.sphere import (
 )
 
 
-def _front_speed(case, level_frac=0.25):
-    """Speed of the front's midpoint (v = v0/4) between the two probes."""
-    sim = case.simulation()
-    sph = sim.system("sph")
-    ids = np.asarray(case.meta["probes"])
-    hist, ts = [], []
-
-    def after(_sim, _k):
-        hist.append(sph.fields()["v"][ids, 0])
-        ts.append(sph.time)
-
-    march(sim, case.meta["t_end"], after)
-    hist, ts = np.array(hist), np.array(ts)
-    lvl = level_frac * case.meta["v0"]
-    th = []
-    for j in range(2):
-        k = np.nonzero(hist[:, j] > lvl)[0][0]
-        th.append(np.interp(lvl, hist[k - 1 : k + 1, j], ts[k - 1 : k + 1]))
-    return (case.meta["probe_x"][1] - case.meta["probe_x"][0]) / (th[1] - th[0])
+def _front_speed(case):
+    return front_speed(case)[0]
 
 
 def test_p_wave_speed_3d_prism():

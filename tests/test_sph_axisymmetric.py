@@ -21,7 +21,7 @@ from rockblast.verification.axisymmetric import (
     measured_period,
     spherical_charge,
 )
-from rockblast.verification.setups import elastic_material, lattice
+from rockblast.verification.setups import elastic_material, front_speed, lattice
 from rockblast.verification.sphere import (
     effective_radius,
     pressurised_sphere,
@@ -193,26 +193,10 @@ def test_dashpot_acceleration_goes_with_the_rings_area():
 def _axial_front(case):
     """Speed of the front's midpoint (v_z = v0/4) between the two probes, and the largest
     |v_r|/v0 at the end away from the column's ends (0.05 L < z < 0.95 L)."""
-    sim = case.simulation()
-    sph = sim.system("sph")
-    ids = np.asarray(case.meta["probes"])
-    hist, ts = [], []
-
-    def after(_sim, _k):
-        hist.append(sph.fields()["v"][ids, 1])
-        ts.append(sph.time)
-
-    march(sim, case.meta["t_end"], after)
-    hist, ts = np.array(hist), np.array(ts)
-    lvl = 0.25 * case.meta["v0"]
-    th = []
-    for j in range(2):
-        k = np.nonzero(hist[:, j] > lvl)[0][0]
-        th.append(np.interp(lvl, hist[k - 1 : k + 1, j], ts[k - 1 : k + 1]))
+    speed, sph = front_speed(case, axis=1)
     f = sph.fields()
     body = (f["x"][:, 1] > 0.05) & (f["x"][:, 1] < 0.95)
-    vr = float(np.abs(f["v"][body, 0]).max()) / case.meta["v0"]
-    return (case.meta["probe_z"][1] - case.meta["probe_z"][0]) / (th[1] - th[0]), vr
+    return speed, float(np.abs(f["v"][body, 0]).max()) / case.meta["v0"]
 
 
 def test_plane_p_wave_along_the_axis():

@@ -10,28 +10,14 @@ from rockblast.verification.setups import (
     elastic_block,
     elastic_material,
     elastic_strip,
+    front_speed,
     lattice,
     make_state,
 )
 
 
-def _front_speed(case, level_frac=0.25):
-    s = case.solver()
-    ids = np.asarray(case.meta["probes"])
-    hist, ts = [], []
-    while s.time < case.meta["t_end"]:
-        s.step(s.stable_dt())
-        f = s.fields()
-        hist.append(f["v"][ids, 0])
-        ts.append(s.time)
-    hist, ts = np.array(hist), np.array(ts)
-    lvl = level_frac * case.meta["v0"]
-    th = []
-    for j in range(2):
-        k = np.nonzero(hist[:, j] > lvl)[0][0]
-        th.append(np.interp(lvl, hist[k - 1 : k + 1, j], ts[k - 1 : k + 1]))
-    dx = case.meta["probe_x"][1] - case.meta["probe_x"][0]
-    return dx / (th[1] - th[0])
+def _front_speed(case):
+    return front_speed(case)[0]
 
 
 def test_p_wave_speed_in_uniaxial_strip():

@@ -20,6 +20,7 @@ from rockblast.design.quantities import (
     Spacing,
     Time,
     fail,
+    unknown_preset,
 )
 from rockblast.errors import InputError
 
@@ -138,9 +139,7 @@ class Resolution(Model):
                 spacing=self.spacing, refinement=self.refinement, loading=self.loading
             )
         if name not in self.presets:
-            raise InputError(
-                "resolution.preset", name, f"no such preset; available: {', '.join(self.names())}"
-            )
+            raise unknown_preset(name, self.names())
         return self.presets[name]
 
 

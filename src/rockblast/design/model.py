@@ -23,7 +23,7 @@ from rockblast.design.holes import Hole, Segment
 from rockblast.design.pattern import Pattern, expand
 from rockblast.design.quantities import Model
 from rockblast.design.schema import Bench, MaterialsConfig, RockMass
-from rockblast.errors import InputError, InputErrors, did_you_mean
+from rockblast.errors import InputError, InputErrors
 
 # Collars and monitors may sit on the rock surface; this much numerical slack is allowed.
 SURFACE_TOL_M = 1e-3
@@ -220,14 +220,7 @@ class Design(Model):
 
     def at_resolution(self, preset: str) -> Design:
         """The same design with the base resolution replaced by a named preset."""
-        names = self.resolution.names()
-        if preset not in names:
-            raise InputError(
-                "resolution.preset",
-                preset,
-                f"no such preset (available: {', '.join(names)}){did_you_mean(preset, names)}",
-            )
-        p = self.resolution.preset(preset)
+        p = self.resolution.preset(preset)  # unknown names: InputError, did you mean
         res = self.resolution.model_copy(
             update={"spacing": p.spacing, "refinement": p.refinement, "loading": p.loading}
         )

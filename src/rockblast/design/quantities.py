@@ -16,7 +16,7 @@ from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Val
 from pydantic_core import PydanticCustomError
 
 from rockblast.design.errors import RB_ERROR, translate
-from rockblast.errors import InputError
+from rockblast.errors import InputError, did_you_mean
 from rockblast.units import parse_quantity
 
 
@@ -166,3 +166,13 @@ class Model(BaseModel):
     @classmethod
     def model_validate(cls, obj: Any, **kwargs: Any):  # type: ignore[override]
         return _validated(cls, lambda: super(Model, cls).model_validate(obj, **kwargs))
+
+
+def unknown_preset(name: str, names) -> InputError:
+    """The error for a resolution preset a design does not have (bench and section)."""
+    names = list(names)
+    return InputError(
+        "resolution.preset",
+        name,
+        f"no such preset (available: {', '.join(names)}){did_you_mean(name, names)}",
+    )

@@ -40,6 +40,7 @@ from rockblast.design.quantities import (
     PositiveTime,
     Time,
     quantity,
+    unknown_preset,
 )
 from rockblast.design.schema import MaterialsConfig
 from rockblast.errors import InputError, InputErrors, did_you_mean
@@ -211,6 +212,8 @@ class SectionResolution(SectionPreset):
                 scale=self.scale,
                 pressure_scale=self.pressure_scale,
             )
+        if name not in self.presets:
+            raise unknown_preset(name, self.names())
         return self.presets[name]
 
 
@@ -277,14 +280,7 @@ class SectionDesign(Model):
 
     def at_resolution(self, preset: str) -> SectionDesign:
         """The same design at a named preset (its radii and scale)."""
-        names = self.resolution.names()
-        if preset not in names:
-            raise InputError(
-                "resolution.preset",
-                preset,
-                f"no such preset (available: {', '.join(names)}){did_you_mean(preset, names)}",
-            )
-        p = self.resolution.preset(preset)
+        p = self.resolution.preset(preset)  # unknown names: InputError, did you mean
         res = self.resolution.model_copy(
             update={
                 "r_min": p.r_min,

@@ -354,11 +354,7 @@ def plot_sweep(table: dict, profiles, path):
     from rockblast.report.figures import new_figure
 
     info, rows = table["sweep"], table["rows"]
-    unit = info["unit"]
-    numeric = all(isinstance(r["value"], int | float) for r in rows)
-    scale, unit_txt = (1e3, "ms") if unit == "s" else (1.0, unit)
-    x = np.array([r["value"] * scale for r in rows]) if numeric else np.arange(len(rows))
-    label = info["parameter"] + (f" ({unit_txt})" if unit_txt else "")
+    x, numeric, label = _axis_values(table)
     fig, axes = new_figure((13.0, 3.8), 1, 3)
     col = lambda key: np.array([np.nan if r[key] is None else r[key] for r in rows], float)
     a = axes[0, 0]

@@ -334,3 +334,32 @@ def gas_rock_column(
             "dx": dx,
         },
     )
+
+
+def front_speed(case: Case, axis: int = 0, level_frac: float = 0.25):
+    """Speed of a velocity front between the two probes of a strip or column set-up
+    (``meta``: ``probes``, ``v0``, ``t_end`` and the probes' coordinates along ``axis``,
+    ``probe_x`` or ``probe_z``): the times at which the probes' velocity along ``axis``
+    first passes ``level_frac``·v0 (linear between steps), their distance over the time
+    between. The case is marched through the run loop's guarded step; returns (speed,
+    the SPH system at the end)."""
+    from rockblast.run.step import march
+
+    sim = case.simulation()
+    sph = sim.system("sph")
+    ids = np.asarray(case.meta["probes"])
+    hist, ts = [], []
+
+    def after(_sim, _k):
+        hist.append(sph.fields()["v"][ids, axis])
+        ts.append(sph.time)
+
+    march(sim, case.meta["t_end"], after)
+    hist, ts = np.array(hist), np.array(ts)
+    lvl = level_frac * case.meta["v0"]
+    th = []
+    for j in range(2):
+        k = np.nonzero(hist[:, j] > lvl)[0][0]
+        th.append(np.interp(lvl, hist[k - 1 : k + 1, j], ts[k - 1 : k + 1]))
+    at = case.meta["probe_x"] if "probe_x" in case.meta else case.meta["probe_z"]
+    return (at[1] - at[0]) / (th[1] - th[0]), sph
