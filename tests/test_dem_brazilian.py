@@ -37,6 +37,8 @@ def test_closed_form_centre_rim_and_equilibrium():
     assert np.diag(arc) == pytest.approx(expect, rel=1e-3)  # n_arc-point mean of the arc
 
 
+# validation tier: the default suite reached 19 min 28 s from a fresh clone
+@pytest.mark.validation
 def test_bonded_disc_splits_along_the_loaded_diameter_with_the_elastic_centre_stress():
     """A 25 mm disc of 358 sandstone_bonded discs: up to half the peak, the centre circle's
     horizontal stress per load within 10 % of the closed form (measured +2.8 %; a 40 mm

@@ -214,6 +214,8 @@ def test_the_case_steps_as_a_system_of_the_simulation_bit_for_bit(small):
     assert lone.load_work[-1] > 0.0  # the hole did work in these 40 steps
 
 
+# validation tier: the default suite reached 19 min 28 s from a fresh clone
+@pytest.mark.validation
 def test_a_resumed_section_run_equals_the_uninterrupted_one(tmp_path):
     """The DEM's state through the run loop's checkpoint (contacts and bonds of varying
     length, the breaks, the loads' state): stopped at 0.1 ms and resumed to 0.2 ms (a

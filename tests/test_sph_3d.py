@@ -88,6 +88,8 @@ def _detonation_3d(name, n, layers=4):
     return speed / D, float(np.mean(peaks[k:])) / case.meta["P_CJ"]
 
 
+# validation tier: the default suite reached 19 min 28 s from a fresh clone
+@pytest.mark.validation
 def test_plane_detonation_3d_prism():
     """TNT column 0.1 m, n = 200 along, 4 × 4 across with mirror planes: the pressure peak
     runs at the set VOD within 2 % (measured −0.4 %; n = 250: −0.3 %) and stands within

@@ -62,6 +62,8 @@ def test_hand_off_reads_the_same_face_results_as_a_long_record(noise):
     assert now < 0.06  # the kinetic energy (binding here) is flat to 1 % by 50 ms
 
 
+# validation tier: the default suite reached 19 min 28 s from a fresh clone
+@pytest.mark.validation
 def test_no_hand_off_while_the_rock_is_still_driven():
     # kinetic energy growing 0.5 %/ms (20 % over 40 ms): never flat to 1 % over 10 ms
     now, _, _ = first_stop(span=0.01, growth=5.0)
