@@ -11,7 +11,13 @@ from rockblast.fem.mesh import box_quad
 from rockblast.fem.system import FEMConfig, FEMSystem
 from rockblast.simulation import Simulation
 from rockblast.simulation.contact import PenaltyContact
+from rockblast.simulation.energy import COLUMNS, EnergyRecorder
 from rockblast.sph.solver import SPHConfig, SPHSolver
+from rockblast.verification.interface_wave import (
+    interface_wave,
+    run_interface_wave,
+    spring_interface_pulse,
+)
 from rockblast.verification.setups import elastic_material, lattice, make_state
 
 E, NU, RHO, DX = 2e7, 0.25, 2000.0, 0.05  # a soft solid: c_p ≈ 110 m/s, dt ≈ 0.2 ms
@@ -148,3 +154,78 @@ def test_bad_contact_parameters_are_named():
         with pytest.raises(InputError) as err:
             PenaltyContact(sph, fem, **kwargs)
         assert err.value.field == field
+
+
+def test_the_energy_record_books_the_contact():
+    """The run's energy record (simulation/energy.py) closes over a bounce with the
+    contact's stored and dissipated energy in ``contact_J``: without that column the
+    balance would be off by the dashpot's heat and the springs (ζ = 0.1: measured 9.9 % of
+    the impact energy at the end)."""
+    sim, sph, fem, contact = block_on_slab(fixed_slab=True)
+    rec = EnergyRecorder(sim)
+    rec.start(sim)
+    rec.record(sim)
+    while sim.time < 0.03:
+        dt = min(sim.stable_dt(), 0.03 - sim.time)
+        rec.before_step(sim, dt)
+        sim.step(dt)
+        rec.after_step(sim, dt)
+        if sim.step_count % 20 == 0:
+            rec.record(sim)
+    rec.record(sim)
+    tab = rec.table()
+    col = {c: j for j, c in enumerate(COLUMNS)}
+    e_ref = tab[0, col["kinetic_J"]]
+    worst = float(np.abs(tab[:, col["error_J"]]).max()) / e_ref
+    assert worst < 0.02  # measured 0.72 %: the SPH and FEM step errors
+    assert tab[-1, col["contact_J"]] == pytest.approx(contact.stored + contact.dissipated)
+    assert tab[-1, col["contact_J"]] > 2.0 * worst * e_ref  # the booking matters
+
+
+# --- a P-wave through the contact: a linear spring-and-dashpot interface ----------------
+
+
+@pytest.fixture(scope="module")
+def contact_waves():
+    """The tied strip (the reference) and the contact strip at penalty scales 1 and 0.1;
+    the mesh is longer than the tie test's so the dashpots at its end see nothing."""
+    runs = {"tie": run_interface_wave(interface_wave(L_f=2.0))}
+    for fs in (1.0, 0.1):
+        case = interface_wave(L_f=2.0, coupling="contact", penalty_scale=fs)
+        st = case.sim.system("sph").state
+        out = run_interface_wave(case)
+        # the contact's specific stiffness κ = k/A = f_s ρ c²/r, r = ½dx (contact.py)
+        out["kappa"] = fs * st.rho[0] * st.c[0] ** 2 / (0.5 * case.meta["dx"])
+        out["Z"] = st.rho[0] * case.c_p
+        runs[fs] = out
+    return runs
+
+
+def _predicted_peak(runs, fs):
+    """The tied run's transmitted record passed through the spring interface's T(ω): the
+    FEM's own dispersion between the interface and the probe is in both records."""
+    tie = runs["tie"]
+    t = np.linspace(tie["times_s"][0], tie["times_s"][-1], tie["times_s"].size)
+    v = np.interp(t, tie["times_s"], tie["transmitted"])
+    r = runs[fs]
+    pred = spring_interface_pulse(t, v, r["Z"], r["kappa"])
+    return pred.max() / v.max(), r["transmitted_peak"] / tie["transmitted_peak"]
+
+
+def test_contact_transmits_a_pulse_as_a_spring_interface(contact_waves):
+    """Closed form: T(ω) = 1/(1 + iωZ/2κ) (Schoenberg 1980). Measured/predicted transmitted
+    peaks: −1.8 % at f_s = 1 and −2.8 % at f_s = 0.1 (the pulse is 20 dx long); the ~2 %
+    at both scales is the particles' free surface at the contact (no ghosts), so the ratio
+    of the two runs follows the closed form closer (measured −1.0 %)."""
+    pred_1, got_1 = _predicted_peak(contact_waves, 1.0)
+    pred_01, got_01 = _predicted_peak(contact_waves, 0.1)
+    assert got_1 == pytest.approx(pred_1, rel=0.03)
+    assert got_01 == pytest.approx(pred_01, rel=0.035)
+    assert got_01 / got_1 == pytest.approx(pred_01 / pred_1, rel=0.015)
+    assert pred_01 < 0.92  # the soft contact is a real filter, not a tie
+
+
+def test_momentum_through_the_contact_interface_is_exact(contact_waves):
+    for fs in (1.0, 0.1):
+        r = contact_waves[fs]
+        assert r["momentum_change"] < 1e-9 * r["momentum_scale"]

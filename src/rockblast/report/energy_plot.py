@@ -31,6 +31,7 @@ CURVES = (
     ("potential_J", "potential (change)", {"color": "tab:green"}),
     ("hourglass_J", "hourglass (FEM)", {"color": "tab:brown"}),
     ("boundary_J", "left through the boundaries", {"color": "tab:purple"}),
+    ("contact_J", "held and dissipated by the contact", {"color": "tab:olive"}),
     ("error_J", "balance error", {"color": "tab:gray", "ls": ":"}),
 )
 
@@ -47,15 +48,17 @@ def _figure():
 def plot_energy(table, path=None, dimension: int = 2, title: str | None = None):
     """Draw the balance of ``table`` ({column: array}, e.g. ``open_run(f).energy``)."""
     t_ms = np.asarray(table["time_s"], float) * 1e3
-    peak = max(float(np.max(np.abs(np.asarray(table[c], float)))) for c, _, _ in CURVES)
+    peak = max(float(np.max(np.abs(np.asarray(table[c], float)))) for c, _, _ in CURVES if c in table)
     scale, prefix = (1e6, "MJ") if peak >= 1e6 else (1e3, "kJ") if peak >= 1e3 else (1.0, "J")
     unit = f"{prefix}/m" if dimension == 2 else prefix
     fig, ax = _figure()
     for col, label, style in CURVES:
+        if col not in table:
+            continue  # a run recorded before the column existed
         y = np.asarray(table[col], float)
         if col == "potential_J":
             y = y - y[0]
-        if col in ("hourglass_J", "plastic_J", "potential_J") and not np.any(y):
+        if col in ("hourglass_J", "plastic_J", "potential_J", "contact_J") and not np.any(y):
             continue  # a term this run does not have
         ax.plot(t_ms, y / scale, label=label, **style)
     ax.set_xlabel("time (ms)")

@@ -21,10 +21,13 @@ and integrates per step the work of what enters or leaves through the boundaries
 each step's share taken as the leapfrog does it, ½dt (Fⁿ + Fⁿ⁺¹)·½(vⁿ + vⁿ⁺¹)
 (:func:`step_work`), with the very forces the solver applied;
 * FEM external work W_X (of an FEM system without couplings: a coupled system's external
-  work is what the coupling passed to it from the other system, inside the balance).
+  work is what the coupling passed to it from the other system, inside the balance),
+* the energy a coupling holds or has turned to heat, E_C (a penalty contact's springs
+  and its damping and slip work, simulation/contact.py; a tie holds none): the work its
+  equal and opposite forces did on the two systems, −E_C, is inside their E_K and E_I.
 
 Balance (Belytschko, Liu & Moran 2000, §6.2.5, the energy check of explicit codes):
-error = (E_K + E_I + E_G + E_HG)(t) + E_B(t) − (E_K + E_I + E_G + E_HG)(0) − W_L − W_X.
+error = (E_K + E_I + E_G + E_HG)(t) + E_B(t) + E_C(t) − (E_K + E_I + E_G + E_HG)(0) − W_L − W_X.
 The explosive's chemical energy E_chem = Σ m e at t = 0 over JWL particles (explicit
 charges) is inside E_I(0); the input energy E_in = E_chem + W_L + W_X is the scale of the
 relative error. Energies are J, per unit thickness (J/m) in 2D.
@@ -55,6 +58,7 @@ COLUMNS = (
     "explosive_work_J",
     "external_work_J",
     "boundary_J",
+    "contact_J",
     "input_J",
     "total_J",
     "error_J",
@@ -142,6 +146,7 @@ class EnergyRecorder:
         # A coupling (ghost tie) hands its forces to the FEM as external forces: that work
         # is energy passed between the systems, inside the balance, not an input.
         self.coupled = bool(getattr(solver, "couplings", ()))
+        self.couplings = [c for c in getattr(solver, "couplings", ()) if hasattr(c, "energies")]
         self.acc = dict.fromkeys(_ACC, 0.0)
         self.e0 = {"mechanical": 0.0, "chemical": 0.0}
         self.rows: list[list[float]] = []
@@ -214,9 +219,10 @@ class EnergyRecorder:
         parts = self._parts()
         ext = 0.0 if self.coupled else float(sum(s.energies()["external"] for s in self.fem))
         bound = self.acc["boundary_sph"] + sum(float(s.energies()["absorbed"]) for s in self.fem)
+        contact = self._coupling_energy()
         total = parts["kinetic"] + parts["internal"] + parts["potential"] + parts["hourglass"]
         inputs = self.e0["chemical"] + self.acc["load_work"] + ext
-        error = total + bound - self.e0["mechanical"] - self.acc["load_work"] - ext
+        error = total + bound + contact - self.e0["mechanical"] - self.acc["load_work"] - ext
         row = [
             float(solver.time),
             float(solver.step_count),
@@ -230,6 +236,7 @@ class EnergyRecorder:
             self.acc["load_work"],
             ext,
             bound,
+            contact,
             inputs,
             total,
             error,
@@ -272,6 +279,10 @@ class EnergyRecorder:
         self.rows = [list(map(float, r)) for r in np.atleast_2d(state["rows"]) if len(r)]
 
     # --- pieces -----------------------------------------------------------------------
+    def _coupling_energy(self) -> float:
+        """E_C: what the couplings hold in their springs and have dissipated (J, J/m)."""
+        return float(sum(sum(c.energies().values()) for c in self.couplings))
+
     def _parts(self) -> dict:
         out = dict.fromkeys(("kinetic", "internal", "potential", "hourglass", "plastic"), 0.0)
         for s in self.sph:

@@ -10,6 +10,11 @@ into two pulses of v0/2 running both ways at c_p = √((K + 4G/3)/ρ). The right
 crosses the interface: what comes back is the interface's reflection (zero for a
 perfect tie), what arrives in the FEM should arrive as in homogeneous rock.
 
+``coupling="contact"`` joins the two by the penalty contact of
+:mod:`rockblast.simulation.contact` instead (no ghosts: the particles end at the mesh's
+face x = L_s): a compressive pulse crosses it as it crosses a linear spring-and-dashpot
+interface, whose closed-form transmission :func:`spring_interface_pulse` gives.
+
 ``homogeneous=True`` builds the same strip all in SPH (the reference run). The probes
 sit at x_r (between the bump and the interface: incident, then the reflection) and x_t
 (in the FEM: transmitted); their windows end before the left-going pulse, reflected at
@@ -27,6 +32,7 @@ from rockblast.fem.mesh import box_hex, box_quad
 from rockblast.fem.system import FEMConfig, FEMSystem
 from rockblast.run.step import march
 from rockblast.simulation import Simulation
+from rockblast.simulation.contact import PenaltyContact
 from rockblast.simulation.ghosts import GhostTie
 from rockblast.sph.solver import SPHConfig, SPHSolver
 from rockblast.sph.state import GHOST
@@ -88,14 +94,20 @@ def interface_wave(
     half_width: float = 0.1,
     homogeneous: bool = False,
     dim: int = 2,
+    coupling: str = "tie",
+    penalty_scale: float = 1.0,
+    damping_ratio: float = 0.0,
 ) -> InterfaceWave:
     if dim not in (2, 3):
         raise ValueError(f"dim must be 2 or 3, not {dim}")
+    if coupling not in ("tie", "contact"):
+        raise ValueError(f"coupling must be 'tie' or 'contact', not {coupling!r}")
+    tie = coupling == "tie"
     H = layers * dx
     x0 = 0.5 * L_s
     mat = elastic_material(E, nu, rho)
     c_p = p_wave_speed(E, nu, rho)
-    x_sph_end = L_s + L_f if homogeneous else L_s + GHOST_LAYERS * dx
+    x_sph_end = L_s + L_f if homogeneous else L_s + (GHOST_LAYERS * dx if tie else 0.0)
     x = lattice([0.0] * dim, [x_sph_end] + [H] * (dim - 1), dx)
     v = np.zeros_like(x)
     s = (x[:, 0] - x0) / half_width
@@ -119,7 +131,11 @@ def interface_wave(
         fem.fix(np.arange(mesh.nnode), components=list(range(1, dim)))
         fem.add_dashpots("xmax")
         systems.append(fem)
-        couplings.append(GhostTie(sph, fem))
+        if tie:
+            couplings.append(GhostTie(sph, fem))
+        else:
+            faces = fem_faces_at(fem, 0, L_s)
+            couplings.append(PenaltyContact(sph, fem, faces, 0.0, penalty_scale, damping_ratio))
     x_r, x_t = 0.5 * (x0 + L_s), L_s + 0.5 * L_f
     # the left-going pulse, reflected at x = 0, reaches x_r at (x0 + x_r)/c: stop before
     t_end = 0.95 * (x0 + x_r - half_width) / c_p
@@ -133,6 +149,33 @@ def interface_wave(
         t_end,
         meta={"L_s": L_s, "L_f": L_f, "H": H, "dx": dx, "half_width": half_width},
     )
+
+
+def fem_faces_at(fem, axis: int, value: float) -> np.ndarray:
+    """The mesh's boundary faces (node lists) lying in the plane x_axis = value."""
+    from rockblast.fem.mesh import boundary_faces
+
+    faces = boundary_faces(fem.conn)[0]
+    tol = 1e-9 * float(np.ptp(fem.x))
+    return faces[np.all(np.abs(fem.x[faces, axis] - value) < tol, axis=1)]
+
+
+def spring_interface_pulse(t, v_inc, Z: float, kappa: float, eta: float = 0.0):
+    """The velocity pulse transmitted through a linear interface between two identical
+    half-spaces of impedance Z = ρc_p, whose traction is σ = κ[u] + η[u̇] (specific
+    stiffness κ in Pa/m, viscosity η in Pa·s/m), for the incident pulse ``v_inc``
+    sampled uniformly at ``t``. Per frequency (time factor e^{iωt}) the transmission
+    coefficient is T(ω) = 1/(1 + iωZ/(2(κ + iωη))): the displacement-discontinuity model
+    of a fracture (Schoenberg 1980, J. Acoust. Soc. Am. 68:1516–1521; Pyrak-Nolte, Myer &
+    Cook 1990, J. Geophys. Res. 95(B7):11345–11358, eq. 2 with η = 0). The pulse is
+    padded to four times its length so that the filter's tail does not wrap around."""
+    v = np.asarray(v_inc, float)
+    n = 4 * v.size
+    dt = float(t[1] - t[0])
+    omega = 2.0 * np.pi * np.fft.rfftfreq(n, dt)
+    k_c = kappa + 1j * omega * eta
+    T = 1.0 / (1.0 + 1j * omega * Z / (2.0 * k_c))
+    return np.fft.irfft(np.fft.rfft(v, n) * T, n)[: v.size]
 
 
 def _peak_time(t, v) -> float:
@@ -181,4 +224,6 @@ def run_interface_wave(case: InterfaceWave) -> dict:
         "momentum_change": dp,
         "momentum_scale": float(np.abs(p0).max()),
         "steps": sim.step_count,
+        "times_s": ts,
+        "transmitted": vt,
     }
