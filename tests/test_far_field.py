@@ -116,3 +116,59 @@ def test_ids_stay_rows_and_name_the_same_particles(cases):
     assert all(
         pos[tuple(p)] == r for p, r in zip(st.x.round(9).tolist(), fem.role.tolist(), strict=True)
     )
+
+
+# --- the far field as a joint: penalty contact instead of the tie ----------------------
+
+
+@pytest.fixture(scope="module")
+def contact_case():
+    return build_case(
+        _design(back="15 m", bottom="7 m", growth=1.1, coupling="contact", friction=0.5),
+        "quick",
+        loading="borehole_pressure",
+    )
+
+
+def test_a_contact_far_field_keeps_no_ghosts_and_no_mass_is_lost(cases, contact_case):
+    sph, _ = cases
+    st, m = contact_case.state, contact_case.far_field
+    assert not np.any(st.flags & GHOST)
+    assert st.mass.sum() + m.material.density * m.system().vol0.sum() == pytest.approx(
+        sph.state.mass.sum(), rel=1e-5
+    )
+
+
+def test_the_contact_surface_is_the_whole_interface_and_the_rock_touches_it(contact_case):
+    """The contact faces lie on x = x_b or y = y_b and their lengths add up to the
+    interface's (the back interface from y_b to the layer's top, the bottom one from x_b
+    to its end); every particle next to the interface faces it at a gap of less than 1e-3
+    of its cell (its cell face is the interface) and starts unloaded; the built coupling
+    is the contact with the design's friction."""
+    from rockblast.simulation.contact import PenaltyContact
+
+    m = contact_case.far_field
+    x = m.mesh.x[m.contact["faces"]]
+    on_back = np.all(np.isclose(x[..., 0], m.x_b), axis=1)
+    on_bottom = np.all(np.isclose(x[..., 1], m.y_b), axis=1)
+    assert np.all(on_back | on_bottom)
+    length = np.linalg.norm(x[:, 1] - x[:, 0], axis=1)
+    top, right = m.mesh.x[:, 1].max(), m.mesh.x[:, 0].max()
+    assert length[on_back].sum() == pytest.approx(top - m.y_b, rel=1e-9)
+    assert length[on_bottom].sum() == pytest.approx(right - m.x_b, rel=1e-9)
+    sim = contact_case.simulation()
+    pc = sim.couplings[0]
+    assert isinstance(pc, PenaltyContact) and pc.mu == 0.5
+    gap, face, *_, dx, rows = pc._gaps()
+    sx = sim.system("sph").state.x[rows]
+    near = np.minimum(np.abs(sx[:, 0] - m.x_b), np.abs(sx[:, 1] - m.y_b)) < 0.5 * dx + 1e-9
+    assert near.sum() > 100 and np.all(face[near] >= 0)
+    # the lattice's cells are not exactly square: raw overlaps up to 3e-4 r (measured), the
+    # contact starts from them (no initial force) and every candidate starts unloaded
+    assert np.all(np.abs(gap[near] + pc.g0[near]) < 1e-3 * dx[near])
+    assert np.all(gap >= 0.0)
+
+
+def test_contact_needs_an_fem_far_field():
+    with pytest.raises(InputErrors, match=r"far_field\.coupling"):
+        _design(method="sph", coupling="contact")

@@ -14,7 +14,7 @@ ALLOWED = {
     "materials": BASE,
     "empirical": BASE,
     "ballistics": BASE,
-    "dem": BASE,
+    "dem": BASE | {"materials"},  # the bonded rock's unit (materials.bonded), as SPH and FEM
     "design": BASE | {"materials", "ballistics", "empirical"},
     "io": BASE,
     "sph": BASE | {"materials"},

@@ -2,6 +2,7 @@
 
     NUMBA_NUM_THREADS=2 python validation/far_field.py [--preset quick] [--back "15 m"]
         [--bottom "7 m"] [--growth 1.1] [--back "12 m" --bottom "5 m" ...]
+        [--coupling tie --coupling contact] [--friction 0.6]
 
 Runs the bundled El Aljibe design twice at the same near-field resolution: particles
 everywhere (``[far_field] method = "sph"``) and with the back and bottom layers as one-point
@@ -9,8 +10,9 @@ quadrilaterals tied to the particles (``method = "fem"``). Prints the face clust
 steady velocity and response time side by side, the difference, and the wall time of
 each run (compiled kernels cached by a warm-up run of each first, so that compilation
 is not timed). Several placements (``--back``/``--bottom`` repeated, paired in order, the
-last one reused) are compared against one all-particle run. docs/validation.md holds the
-figures measured with it.
+last one reused) are compared against one all-particle run, each with every ``--coupling``
+(``tie``, the default, or ``contact``: the far field as a frictional joint).
+docs/validation.md holds the figures measured with it.
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ def main(argv=None) -> None:
     ap.add_argument("--back", action="append", help='e.g. "15 m" (repeatable)')
     ap.add_argument("--bottom", action="append", help='e.g. "5 m" (repeatable)')
     ap.add_argument("--growth", type=float, default=1.0)
+    ap.add_argument("--coupling", action="append", choices=("tie", "contact"))
+    ap.add_argument("--friction", type=float, default=0.6, help="contact friction μ")
     ap.add_argument("--end-time", default=None, help="e.g. '30 ms' (default: the design's)")
     args = ap.parse_args(argv)
     backs = args.back or ["15 m"]
@@ -56,10 +60,16 @@ def main(argv=None) -> None:
         end = parse_quantity(args.end_time, "time", "--end-time")
     with tempfile.TemporaryDirectory() as tmp:
         ref = _timed(_design(None), args.preset, Path(tmp) / "sph", end)
-        for back, bottom in placements:
+        for (back, bottom), coupling in (
+            (p, c) for p in placements for c in (args.coupling or ["tie"])
+        ):
             far = {"method": "fem", "back": back, "bottom": bottom, "growth": args.growth}
-            run = _timed(_design(far), args.preset, Path(tmp) / f"fem-{back}-{bottom}", end)
-            _compare(args.preset, f"back {back}, bottom {bottom}, growth {args.growth}", ref, run)
+            label = f"back {back}, bottom {bottom}, growth {args.growth}, {coupling}"
+            if coupling == "contact":
+                far.update(coupling="contact", friction=args.friction)
+                label += f" (μ {args.friction})"
+            out = Path(tmp) / f"fem-{back}-{bottom}-{coupling}"
+            _compare(args.preset, label, ref, _timed(_design(far), args.preset, out, end))
 
 
 def _timed(design, preset, out: Path, end):

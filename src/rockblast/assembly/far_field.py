@@ -10,9 +10,17 @@ elements are ``element_size`` (default: the particle spacing) along the interfac
 grow by ``growth`` per element outwards; the dashpots (Lysmer–Kuhlemeyer) move from the
 outermost particle layer to the mesh's outer faces.
 
+With ``coupling = "contact"`` there is no ghost band: every particle of the layer is
+dropped, and the near-field particles next to the interface touch the mesh's interface
+faces through a penalty contact (simulation/contact.py): the rock presses on the far
+field and slides on it with friction, and the two part where the interface goes into
+tension, as across an open joint.
+
 Assumptions (labelled): the far-field layer is rock only (no hole, charge or monitor in
 it: refused otherwise); it starts unstressed like the particles (the design format has
-no in-situ stress); gravity acts on it as on the particles; 2D only for now.
+no in-situ stress); gravity acts on it as on the particles; 2D only for now. With a contact, the
+particles that can touch the interface are those within ``CONTACT_SUPPORTS`` kernel
+supports of it at the start (its rock moves far less than that in the SPH phase).
 """
 
 from __future__ import annotations
@@ -24,9 +32,12 @@ import numpy as np
 from rockblast.assembly.particles import ROCK
 from rockblast.errors import InputError
 from rockblast.fem.mesh import Mesh, check_mesh
+from rockblast.simulation.contact import PenaltyContact
+from rockblast.simulation.ghosts import GhostTie
 from rockblast.sph.state import GHOST, VISCOUS, ParticleState
 
 GHOST_SUPPORTS = 1.25  # ghost band depth in kernel supports 2h (the tie needs ≥ 1)
+CONTACT_SUPPORTS = 2.0  # contact candidates: this many kernel supports 2h from the interface
 
 
 @dataclass
@@ -39,6 +50,7 @@ class FarFieldMesh:
     x_b: float | None
     y_b: float | None
     dashpot_faces: np.ndarray
+    contact: dict | None = None  # None: tied; else faces, ids and the contact's parameters
 
     def system(self, gravity=()):
         from rockblast.fem.system import FEMConfig, FEMSystem
@@ -47,6 +59,32 @@ class FarFieldMesh:
         if self.dashpot_faces.size:
             fem.add_dashpots(self.dashpot_faces)
         return fem
+
+    def coupling(self, sph, fem):
+        """The coupling of the near field ``sph`` to this far field ``fem``: the ghost tie,
+        or the penalty contact on the interface faces (a contact surface that no particle
+        touches is refused: the two would never meet)."""
+        if self.contact is None:
+            return GhostTie(sph, fem)
+        c = self.contact
+        pc = PenaltyContact(
+            sph,
+            fem,
+            c["faces"],
+            friction=c["friction"],
+            penalty_scale=c["penalty_scale"],
+            damping_ratio=c["damping_ratio"],
+            ids=c["ids"],
+        )
+        gap, face, *_, dx, _ = pc._gaps()
+        raw = gap + pc.g0  # the overlap the contact ignores (a lattice cell is not square)
+        if not np.any((face >= 0) & (np.abs(raw) < 0.125 * dx)):
+            raise InputError(
+                "far_field.coupling",
+                "contact",
+                "no particle lies on the far field's interface faces",
+            )
+        return pc
 
 
 def graded_from(start: float, end: float, h0: float, growth: float) -> np.ndarray:
@@ -111,12 +149,13 @@ def split_far_field(design, state: ParticleState, role, materials, monitors, wal
             )
     if wall is not None and np.any(far[np.asarray(wall.particle, dtype=np.int64)]):
         raise InputError("far_field.thickness", t, "the far-field layer reaches a hole")
-    band = GHOST_SUPPORTS * 2.0 * float(state.h.max())
+    tied = ff.coupling == "tie"
+    band = GHOST_SUPPORTS * 2.0 * float(state.h.max()) if tied else 0.0
     if (back and x_b - lo[0] < band + dx) or (bottom and y_b - lo[1] < band + dx):
         raise InputError(
             "far_field.thickness",
             t,
-            f"thinner than the ghost band ({band + dx:.3g} m) the tie needs",
+            f"thinner than the ghost band and a cell ({band + dx:.3g} m)",
         )
     keep = ~far | (depth < band)
     reduced = _subset(state, keep)
@@ -133,7 +172,35 @@ def split_far_field(design, state: ParticleState, role, materials, monitors, wal
     # the layer's own extent (particles of the hole lattices may stand proud of the bench)
     fhi = (x[far] + half[far]).max(axis=0)
     mesh, faces = _l_mesh(lo, fhi, x_b, y_b, ff.element_size or dx, ff.growth, x, far, state.dx0)
-    return reduced, FarFieldMesh(mesh, rock[0], x_b, y_b, faces), keep
+    contact = None if tied else _contact(ff, mesh, reduced, x_b, y_b)
+    return reduced, FarFieldMesh(mesh, rock[0], x_b, y_b, faces, contact), keep
+
+
+def _contact(ff, mesh: Mesh, state: ParticleState, x_b, y_b) -> dict:
+    """The contact's faces (the mesh's boundary faces on the interface lines x = x_b and
+    y = y_b), its candidate particles (those within CONTACT_SUPPORTS kernel supports of
+    the interface) and the design's parameters."""
+    from rockblast.fem.mesh import boundary_faces
+
+    faces = boundary_faces(mesh.conn)[0]
+    fx = mesh.x[faces]
+    tol = 1e-9 * float(np.ptp(mesh.x))
+    on = np.zeros(faces.shape[0], dtype=bool)
+    dist = np.full(state.n, np.inf)
+    if x_b is not None:
+        on |= np.all(np.abs(fx[:, :, 0] - x_b) < tol, axis=1)
+        dist = np.minimum(dist, np.abs(state.x[:, 0] - x_b))
+    if y_b is not None:
+        on |= np.all(np.abs(fx[:, :, 1] - y_b) < tol, axis=1)
+        dist = np.minimum(dist, np.abs(state.x[:, 1] - y_b))
+    reach = CONTACT_SUPPORTS * 2.0 * float(state.h.max())
+    return {
+        "faces": faces[on],
+        "ids": state.id[dist < reach].copy(),
+        "friction": ff.friction,
+        "penalty_scale": ff.penalty_scale,
+        "damping_ratio": ff.damping_ratio,
+    }
 
 
 def renumber_ids(keep: np.ndarray):

@@ -30,6 +30,7 @@ from rockblast.design.derived import point_burden
 from rockblast.empirical.vibration import charge_per_delay
 from rockblast.errors import InputError
 from rockblast.io.hdf5 import list_snapshots, read_snapshot
+from rockblast.simulation.ghosts import GhostTie
 
 try:  # the flight record's file needs the report package
     from rockblast.report import save_flight
@@ -228,9 +229,11 @@ def far_field_summary(sim, res) -> dict:
     if not fem:
         return {"method": "sph"}
     n = int(fem[0].conn.shape[0])
+    tie = isinstance(sim.couplings[0], GhostTie)
     return {
         "method": "fem",
         "elements": n,
-        "ghost_particles": int(sim.couplings[0].ids.size),
+        "coupling": "tie" if tie else "contact",
+        "ghost_particles": int(sim.couplings[0].ids.size) if tie else 0,
         "element_updates_per_s": float(n * res.steps_taken / max(res.wall_s, 1e-9)),
     }

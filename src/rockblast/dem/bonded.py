@@ -12,7 +12,7 @@ the dashpots (``damping``), as the leapfrog applies it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -20,6 +20,7 @@ from rockblast.dem import bond, bond_kernels, bond_loop, kernels
 from rockblast.dem.state import ContactParams
 from rockblast.dem.system import DEMSystem
 from rockblast.errors import InputError
+from rockblast.materials.bonded import BondedParticleParams
 
 _KIND_CODE = {"tension": bond.TENSION, "shear": bond.SHEAR}
 _KIND_NAME = {v: k for k, v in _KIND_CODE.items()}
@@ -27,35 +28,22 @@ DT_SAFETY = 0.5  # ASSUMED: fraction of PFC's √(m/Σk) (docs/dem.md)
 
 
 @dataclass(frozen=True)
-class BondParams:
-    """Micro-parameters of a bonded rock in SI (angles in degrees; names as
-    rockblast.materials.bonded.BondedParticleParams, which :meth:`from_micro` takes), plus
-    the bond radius multiplier λ̄, the local damping α and the thickness t (m)."""
+class BondParams(BondedParticleParams):
+    """A bonded rock as the DEM takes it: the material's micro-parameters (the library's
+    unit, rockblast.materials.bonded.BondedParticleParams: its fields, units and checks,
+    angles in degrees) plus the model's own numerics: the bond radius multiplier λ̄, the
+    local damping α and the thickness t (m)."""
 
-    effective_modulus: float
-    stiffness_ratio: float
-    friction: float
-    bond_modulus: float
-    bond_stiffness_ratio: float
-    tensile_strength: float
-    cohesion: float
-    friction_angle: float
     radius_multiplier: float = 1.0
     local_damping: float = 0.7
     thickness: float = 1.0
 
-    FIELDS = (
-        "effective_modulus", "stiffness_ratio", "friction", "bond_modulus",
-        "bond_stiffness_ratio", "tensile_strength", "cohesion", "friction_angle",
-    )  # fmt: skip
+    FIELDS = tuple(f.name for f in fields(BondedParticleParams))
 
     def __post_init__(self):
-        pos = ("effective_modulus", "stiffness_ratio", "bond_modulus", "bond_stiffness_ratio")
-        pos += ("tensile_strength", "cohesion", "radius_multiplier", "thickness")
-        for name in pos:
+        super().__post_init__()
+        for name in ("radius_multiplier", "thickness"):
             _check(name, getattr(self, name), lambda v: v > 0, "must be positive")
-        _check("friction", self.friction, lambda v: v >= 0, "must be ≥ 0")
-        _check("friction_angle", self.friction_angle, lambda v: 0 <= v < 90, "must be in [0, 90)")
         _check("local_damping", self.local_damping, lambda v: 0 <= v < 1, "must be in [0, 1)")
 
     @classmethod

@@ -189,9 +189,20 @@ class FarField(Model):
     edge's own thickness), tied to the SPH near field
     by a band of ghost particles, simulation/ghosts.py). ``element_size``: the elements'
     size at the interface (default: the particle spacing); ``growth``: the ratio of one
-    element's size to the next one's, from the interface outwards (1: uniform)."""
+    element's size to the next one's, from the interface outwards (1: uniform).
+    ``coupling``: "tie" (the default: the two are one continuous rock) or "contact" (a
+    joint: the near field presses on the layer, slides on it with Coulomb ``friction``
+    and parts from it; penalty contact, simulation/contact.py, with ``penalty_scale`` and
+    ``damping_ratio``)."""
 
     method: Literal["sph", "fem"] = "sph"
+    coupling: Literal["tie", "contact"] = "tie"
+    # ASSUMED default: tan 31°, a rock joint's basic friction angle (25–35°, Barton 1973)
+    friction: Annotated[float, Field(ge=0.0, le=2.0)] = 0.6
+    # 1: the interface transmits a 20-particle pulse within 2 % (0.1, LS-DYNA's SLSFAC
+    # default, loses 12 %): measured, tests/test_sph_fem_contact.py
+    penalty_scale: Annotated[float, Field(gt=0.0, le=1.0)] = 1.0
+    damping_ratio: Annotated[float, Field(ge=0.0, le=1.0)] = 0.1
     thickness: PositiveLength | None = None
     back: PositiveLength | None = None  # the back edge's own thickness (default: thickness)
     bottom: PositiveLength | None = None  # the bottom edge's own thickness
@@ -209,6 +220,10 @@ class FarField(Model):
                 "thickness",
                 None,
                 'an FEM far field needs its thickness (e.g. "15 m"), or back and bottom',
+            )
+        if self.method == "sph" and self.coupling != "tie":
+            raise InputError(
+                "coupling", self.coupling, 'couples an FEM far field: set method = "fem"'
             )
         return self
 

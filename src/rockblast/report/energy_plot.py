@@ -48,7 +48,9 @@ def _figure():
 def plot_energy(table, path=None, dimension: int = 2, title: str | None = None):
     """Draw the balance of ``table`` ({column: array}, e.g. ``open_run(f).energy``)."""
     t_ms = np.asarray(table["time_s"], float) * 1e3
-    peak = max(float(np.max(np.abs(np.asarray(table[c], float)))) for c, _, _ in CURVES if c in table)
+    peak = max(
+        float(np.max(np.abs(np.asarray(table[c], float)))) for c, _, _ in CURVES if c in table
+    )
     scale, prefix = (1e6, "MJ") if peak >= 1e6 else (1e3, "kJ") if peak >= 1e3 else (1.0, "J")
     unit = f"{prefix}/m" if dimension == 2 else prefix
     fig, ax = _figure()

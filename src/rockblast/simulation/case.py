@@ -46,9 +46,11 @@ class Case:
 
     def simulation(self) -> Simulation:
         """The systems of the case and their couplings: the SPH near field (with its
-        loads) and, with an FEM far field, the FEM system tied to it by the ghost band."""
+        loads) and, with an FEM far field, the FEM system and the far field's coupling to it
+        (the ghost tie unless the far field brings its own, e.g. a contact)."""
         sph = self.solver()
         if self.far_field is None:
             return Simulation([sph])
         fem = self.far_field.system(gravity=self.config.gravity)
-        return Simulation([sph, fem], [GhostTie(sph, fem)])
+        couple = getattr(self.far_field, "coupling", GhostTie)
+        return Simulation([sph, fem], [couple(sph, fem)])

@@ -30,6 +30,12 @@ closest point q = Σ w_k x_k of the nearest contact face (w_k its shape weights)
                 (Cundall & Strack 1979, as dem/contact.py). The spring is released when
                 the particle leaves.
 
+Initial overlaps (ASSUMED, as LS-DYNA's IGNORE = 1 option): a particle that starts a
+little inside the surface (a lattice whose cells are not exactly square, r = ½dx is a
+mean) would be shot out by a spring already compressed (κ g ≈ ρc² g/r: a strain of 3e-4
+is 20 MPa in hard rock). The gap is measured from the initial overlap g0 < 0 instead, and
+g0 shrinks towards zero as the particle moves out, never grows.
+
 The particle receives f = f_n n + f_t and the face's nodes −w_k f, so linear momentum
 is exchanged exactly. The energy of the contact is booked: ``stored`` (the springs,
 ½k g² + ½|f_t|²/k) and ``dissipated`` (damping and slip work), so that a closed system's
@@ -92,6 +98,20 @@ class PenaltyContact:
         self.stored = 0.0
         self.dissipated = 0.0
         self.active = 0  # particles in contact after the last step
+        self.g0 = np.zeros(self.ids.size)  # initial overlaps (≤ 0), in id order
+        self.g0 = np.minimum(self._gaps()[0], 0.0)
+
+    def _gaps(self):
+        """(gap past the initial overlap g − g0, face, weights, closest point, normal, cell
+        size) of the candidates, in id order; the overlaps g0 are relaxed as they open."""
+        st = self.sph.state
+        rows = self._rows()
+        dx = (st.mass[rows] / st.rho[rows]) ** (1.0 / st.x.shape[1])
+        r = 0.5 * dx
+        face, w, q, n = self._closest(st.x[rows], float(r.max()))
+        g = np.where(face >= 0, np.einsum("nd,nd->n", st.x[rows] - q, n) - r, np.inf)
+        self.g0 = np.maximum(self.g0, np.minimum(g, 0.0))
+        return g - self.g0, face, w, q, n, dx, rows
 
     # --------------------------------------------------------------- search and laws
     def _rows(self) -> np.ndarray:
@@ -141,12 +161,9 @@ class PenaltyContact:
         dt = t_new - self.time
         self.time = float(t_new)
         st, fem = self.sph.state, self.fem
-        rows = self._rows()
+        g, face, w, q, n, dx, rows = self._gaps()
         x, m = st.x[rows], st.mass[rows]
-        dx = (m / st.rho[rows]) ** (1.0 / x.shape[1])
         r = 0.5 * dx
-        face, w, q, n = self._closest(x, float(r.max()))
-        g = np.einsum("nd,nd->n", x - q, n) - r
         touch = (face >= 0) & (g < 0.0)
         self.u_t[~touch] = 0.0
         self.active = int(touch.sum())
@@ -191,6 +208,7 @@ class PenaltyContact:
             "time": self.time,
             "stored": self.stored,
             "dissipated": self.dissipated,
+            "g0": self.g0.copy(),
         }
 
     def set_state(self, state: dict) -> None:
@@ -198,3 +216,4 @@ class PenaltyContact:
         self.time = float(state["time"])
         self.stored = float(state["stored"])
         self.dissipated = float(state["dissipated"])
+        self.g0 = np.asarray(state["g0"], float).copy()
