@@ -27,7 +27,7 @@ def semantic_errors(design) -> list[InputError]:
     errors = _dimensions(design)
     if errors:  # the geometric rules below need consistent coordinates
         return errors + _materials(design)
-    for check in (_holes, _monitors, _materials):
+    for check in (_holes, _symmetry, _monitors, _materials):
         errors.extend(check(design))
     return errors
 
@@ -139,6 +139,15 @@ def _holes(d) -> list[InputError]:
 
 
 def _hole_in_rock(d, h, p: str) -> list[InputError]:
+    if d.dimension == 3 and not (-_EPS <= h.collar[2] <= float(d.bench.width) + _EPS):
+        return [
+            InputError(
+                f"{p}.collar",
+                h.collar,
+                f"z = {h.collar[2]:.3f} m is outside the domain's width "
+                f"0 to {float(d.bench.width):.3f} m (bench.width)",
+            )
+        ]
     if not d.in_rock(h.collar)[0]:
         dist = float(polygon_boundary_distance([h.collar[:2]], d.bench.outline)[0])
         return [
@@ -172,6 +181,72 @@ def _hole_in_rock(d, h, p: str) -> list[InputError]:
             f"{s[last]:.2f} m (it crosses the free face)",
         )
     ]
+
+
+def _symmetry_planes(d) -> list[float]:
+    """z of the 3D domain's mirror planes: side_min (z = 0) and side_max (z = width)."""
+    b = d.boundaries
+    planes = [0.0] if b.side_min.kind == "symmetry" else []
+    return planes + ([float(d.bench.width)] if b.side_max.kind == "symmetry" else [])
+
+
+def _symmetry(d) -> list[InputError]:
+    """A 3D slice between mirror planes stands for the row its mirrors make.
+
+    * A plane may hold a hole's axis (the slice then models half of that hole) or stay
+      clear of the hole; one that cuts a hole off its axis would mirror a lopsided charge
+      into a wider, wrong one.
+    * With both sides mirrors the holes repeat along z with period 2·width (a hole at z
+      has images at ±z + 2k·width); where ``bench.spacing`` is given, every row of holes
+      (holes with one collar x, y) and its images must be evenly spaced at it.
+    """
+    if d.dimension != 3 or d.bench.width is None:
+        return []
+    planes, errs = _symmetry_planes(d), []
+    for i, h in enumerate(d.holes):
+        if len(h.collar) != 3 or h.length is None:
+            continue
+        z = h.axis_points(_AXIS_SAMPLES)[:, 2]
+        a = 0.5 * h.diameter
+        for zp in planes:
+            gap = np.abs(z - zp)
+            if gap.min() < a - _EPS and gap.max() > _EPS:
+                errs.append(
+                    InputError(
+                        f"holes[{i}].collar",
+                        h.collar,
+                        f"the symmetry plane z = {zp:g} m cuts the hole off its axis (the "
+                        f"axis is {gap.min():.3f}–{gap.max():.3f} m from it, the hole's "
+                        f"radius {a:.3f} m): put the axis on the plane (the slice then "
+                        f"holds half the hole) or move the hole clear of it",
+                    )
+                )
+    S = d.bench.spacing
+    if S is None or len(planes) < 2 or errs:
+        return errs
+    period = 2.0 * float(d.bench.width)
+    rows: dict[tuple, list[float]] = {}
+    for h in d.holes:
+        if len(h.collar) == 3:
+            rows.setdefault((round(h.collar[0], 6), round(h.collar[1], 6)), []).append(h.collar[2])
+    for zs in rows.values():
+        images = np.concatenate([np.mod(zs, period), np.mod(-np.asarray(zs), period)])
+        images = np.unique(np.round(images, 6) % round(period, 6))
+        gaps = np.diff(np.concatenate([images, [images[0] + period]]))
+        if np.ptp(gaps) > 1e-6 * period or abs(gaps[0] - float(S)) > 1e-6 * float(S):
+            spacing = ", ".join(f"{g:.3f}" for g in gaps)
+            errs.append(
+                InputError(
+                    "bench.spacing",
+                    S,
+                    f"the symmetry planes z = 0 and z = {float(d.bench.width):g} m repeat "
+                    f"the holes at z = {', '.join(f'{v:g}' for v in zs)} m with spacings "
+                    f"{spacing} m along the row, not {float(S):g} m: make the width half "
+                    f"the spacing with the holes on a plane, or the spacing with them "
+                    f"midway",
+                )
+            )
+    return errs
 
 
 def _hole_fill(h, p: str) -> list[InputError]:
