@@ -99,6 +99,8 @@ def test_slow_pulse_decays_as_lame():
     assert alpha == pytest.approx(2.0, abs=0.15)
 
 
+# the slow run (_slow, ~90 s on 2 cores) is shared by these validation-tier checks only
+@pytest.mark.validation
 def test_slow_pulse_peaks_follow_the_load_at_lames_value():
     """Quasi-static: each ring peaks with the pressure (t_peak within 0.1 ΔT of ΔT/2) and at
     3a and 4a the peak is within 10 % of Lamé's P(t_peak)(a/r)² (ring-median scatter ≲ 5 %
@@ -115,12 +117,15 @@ def test_slow_pulse_peaks_follow_the_load_at_lames_value():
 
 def test_fast_pulse_decays_much_more_slowly():
     """A pulse 4a/c_p long launches a cylindrical wave: α ≈ 0.8 measured (as the confined
-    JWL charge, docs/rht.md), clearly below the slow pulse's; the bound α < 1.3 leaves room
-    for the resolution, and the peak at 8a is several times Pm (a/r)²."""
-    _, slow = _slow()
+    JWL charge, docs/rht.md), far below Lamé's quasi-static 2; the bound α < 1.3 leaves
+    room for the resolution, and the peak at 8a is several times Pm (a/r)²."""
     _, rows = _fast()
     alpha = _alpha(rows)
     assert alpha < 1.3
-    assert _alpha(slow) - alpha > 0.6
     far = rows[-1]
     assert far["peak"] > 3.0 * far["lame_max"]
+
+
+@pytest.mark.validation
+def test_fast_pulse_decays_more_slowly_than_the_slow_one():
+    assert _alpha(_slow()[1]) - _alpha(_fast()[1]) > 0.6
