@@ -12,7 +12,10 @@ separated from the bench only by such a crack, or a fine lying on it, stays.
 A flown fragment starts at its centroid with its mean velocity (momentum/mass) and flies
 under gravity and quadratic drag with :func:`rockblast.ballistics.fly` until it first
 touches the ground profile. Flight is in the vertical plane of ``axes`` (horizontal,
-vertical); in 3D the lateral component is ignored.
+vertical); in 3D the third component (along the row) is kept: each path is flown in its
+own vertical plane over the landing profile extended along the row
+(:mod:`rockblast.ballistics.flight3d`), and the flight's section fields (``start``,
+``velocity``, ``landing``) hold its x-y part, ``lateral`` the rest.
 
 Under a roof (an underground heading, ``roof`` = its height above the floor) a rising
 fragment that reaches the roof level is stopped there (:func:`roof_impact`) and falls on
@@ -48,8 +51,9 @@ from rockblast.analysis.pile import (
     pile_slope,
 )
 from rockblast.ballistics import GroundProfile, Landing, fly
+from rockblast.ballistics.flight3d import Planar, fly_planar, states_at_3d
 from rockblast.ballistics.integrator import states_at
-from rockblast.ballistics.trajectory import G
+from rockblast.ballistics.trajectory import G, drag_factor
 from rockblast.errors import InputError
 
 #: Reason codes of :func:`select_for_flight`.
@@ -118,9 +122,21 @@ def drag_body(fragments: Fragments, index, shape="sphere", thickness=1.0):
 
 
 @dataclass(frozen=True, eq=False)
+class Lateral:
+    """The along-row part of a 3D flight: launch ``start`` and ``velocity`` (n, 3) in
+    (horizontal, vertical, lateral) order, landing ``z`` and impact ``vz`` (n,)."""
+
+    start: np.ndarray
+    velocity: np.ndarray
+    z: np.ndarray
+    vz: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Flight:
     """Flown fragments (indices ``index`` into the Fragments) with their own ``mass``,
-    ``volume``, ``size``, launch ``start`` and ``velocity`` (n, 2) and ``landing``."""
+    ``volume``, ``size``, launch ``start`` and ``velocity`` (n, 2) and ``landing`` in the
+    section's axes; in 3D ``lateral`` holds the along-row part (None in 2D)."""
 
     index: np.ndarray
     mass: np.ndarray
@@ -129,6 +145,7 @@ class Flight:
     start: np.ndarray
     velocity: np.ndarray
     landing: Landing
+    lateral: Lateral | None = None
 
     @property
     def end(self) -> np.ndarray:
@@ -140,7 +157,8 @@ class Flight:
 
     @property
     def launch_speed(self) -> np.ndarray:
-        return np.linalg.norm(self.velocity, axis=1)
+        v = self.velocity if self.lateral is None else self.lateral.velocity
+        return np.linalg.norm(v, axis=1)
 
 
 def roof_impact(start, velocity, roof, g=G):
@@ -188,6 +206,9 @@ def fly_fragments(
     m, s = drag_body(fragments, index, shape, thickness)
     fly_kwargs.setdefault("t_max", 60.0)
     ground = GroundProfile.flat(0.0) if ground is None else ground
+    if fragments.centroid.shape[1] == 3 and index.size:
+        k = drag_factor(m, s, cd, air_density) if np.any(np.asarray(cd) > 0) else np.zeros(m.size)
+        return _fly_3d(fragments, index, ax, ground, k, roof, m, **fly_kwargs)
     hit, t_r, p1, v1 = (
         roof_impact(p, v, roof, fly_kwargs.get("g", G))
         if roof is not None
@@ -208,6 +229,44 @@ def fly_fragments(
         )
     return Flight(
         index, fragments.mass[index], fragments.volume[index], fragments.size[index], p, v, land
+    )
+
+
+def _fly_3d(fragments, index, ax, ground, k, roof, mass, **fly_kwargs) -> Flight:
+    """3D: each fragment in the vertical plane of its horizontal velocity (flight3d), the
+    roof (if any) met in that plane; the Flight's section fields are the x-y part."""
+    lat = ({0, 1, 2} - set(ax)).pop()
+    cols = ax + [lat]
+    p3, v3 = fragments.centroid[index][:, cols], fragments.velocity[index][:, cols]
+    pl = Planar.of(p3, v3)
+    if roof is not None:
+        hit, t_r, q1, u1 = roof_impact(pl.s0, pl.u, roof, fly_kwargs.get("g", G))
+    else:
+        hit, t_r, q1, u1 = np.zeros(len(p3), bool), np.zeros(len(p3)), pl.s0, pl.u
+    l3 = fly_planar(pl, q1, u1, k, ground, **fly_kwargs)
+    pl_land = l3.landing
+    land = Landing(
+        x=l3.point[:, 0],
+        y=l3.point[:, 1],
+        t=pl_land.t + t_r,
+        vx=l3.velocity[:, 0],
+        vy=l3.velocity[:, 1],
+        x0=p3[:, 0].copy(),
+        y0=p3[:, 1].copy(),
+        max_height=np.where(hit, float(roof) if roof is not None else 0.0, pl_land.max_height),
+        segment=pl_land.segment,  # of each path's own stretched profile
+        landed=pl_land.landed,
+    )
+    lateral = Lateral(p3, v3, l3.point[:, 2], l3.velocity[:, 2])
+    return Flight(
+        index,
+        mass,
+        fragments.volume[index],
+        fragments.size[index],
+        p3[:, :2],
+        v3[:, :2],
+        land,
+        lateral,
     )
 
 
@@ -312,7 +371,19 @@ class HandOff:
             out["pile"]["dem"] = self.rest.summary()
         if self.at_time is not None:
             out["flyrock"]["at_time"] = self.at_time
+        if f.lateral is not None and ok:
+            self._lateral(out["flyrock"])
         return out
+
+    def _lateral(self, fly: dict) -> None:
+        """3D: how far along the row the rock landed from where it was launched (the
+        farthest fragments' ``lateral_m``, and the largest over the landed rock)."""
+        f = self.flight
+        side = f.lateral.z - f.lateral.start[:, 2]
+        rows = np.searchsorted(f.index, self.flyrock.index)  # f.index is sorted
+        for entry, k in zip(fly["farthest"], rows, strict=True):
+            entry["lateral_m"] = float(side[k])
+        fly["max_lateral_m"] = float(np.abs(side[f.landing.landed]).max(initial=0.0))
 
     def _summary(self, f, ok) -> dict:
         return {
@@ -363,10 +434,15 @@ def flyrock_at_time(flight: Flight, t, k, reference=0.0, direction=1.0, g=G) -> 
     n = flight.index.size
     if n == 0 or flight.landing is None or not t > 0:
         return {"time_after_handoff_s": float(t), "fastest": None, "max_distance_m": 0.0}
-    s = states_at(flight.start, flight.velocity, k, [float(t)], g=g)[:, 0]
+    if flight.lateral is None:
+        s = states_at(flight.start, flight.velocity, k, [float(t)], g=g)[:, 0]
+        pos_air, speed_air = s[:, :2], np.hypot(s[:, 2], s[:, 3])
+    else:
+        s = states_at_3d(flight.lateral.start, flight.lateral.velocity, k, [float(t)], g=g)[:, 0]
+        pos_air, speed_air = s[:, :2], np.linalg.norm(s[:, 3:], axis=1)
     down = flight.landing.landed & (flight.landing.t <= t)
-    pos = np.where(down[:, None], flight.end, s[:, :2])
-    speed = np.where(down, 0.0, np.hypot(s[:, 2], s[:, 3]))
+    pos = np.where(down[:, None], flight.end, pos_air)
+    speed = np.where(down, 0.0, speed_air)
     d = direction * (pos[:, 0] - reference)
     j = int(np.argmax(flight.launch_speed))
     return {
