@@ -150,3 +150,50 @@ def test_3d_hand_off_with_drag_matches_the_3d_integration():
         np.testing.assert_allclose(
             [fl.end[i, 0], fl.end[i, 1], fl.lateral.z[i]], s_ref[:3], rtol=1e-6, atol=1e-6
         )
+
+
+@pytest.mark.validation
+def test_a_3d_blast_flies_its_rock_along_the_row(tmp_path):
+    """A small 3D slice (a 100 mm hole on the mirror z = 0, borehole-pressure loading) run
+    end to end: the flown rock lands on both sides of its launch along the row and the
+    summary reports it (40 s with warm 3D kernels, several minutes cold)."""
+    from rockblast.blast import run_blast
+    from rockblast.design.load import design_from_dict
+
+    d = design_from_dict(
+        {
+            "name": "block3d",
+            "dimension": 3,
+            "bench": {
+                "height": "2 m",
+                "face_angle": "90 deg",
+                "floor_in_front": "3 m",
+                "rock_behind": "2 m",
+                "rock_below": "0.6 m",
+                "width": "0.6 m",
+                "spacing": "1.2 m",
+            },
+            "rock": {"material": "el_aljibe_rock"},
+            "holes": [
+                {
+                    "collar": ["-0.8 m", "2 m", "0 m"],
+                    "diameter": "100 mm",
+                    "length": "2.2 m",
+                    "charge": {"explosive": "el_aljibe_emulsion", "length": "1.4 m"},
+                    "stemming": {"material": "el_aljibe_stemming", "length": "0.8 m"},
+                }
+            ],
+            "resolution": {"spacing": "100 mm"},
+            "run": {
+                "end_time": "0.5 s",
+                "handoff_time": "6 ms",
+                "output_interval": "1 ms",
+                "pile": "deposit",
+            },
+        }
+    )
+    s = run_blast(d, output=tmp_path / "run", report=False, loading="borehole_pressure")
+    fly = s["flyrock"]
+    assert fly["max_lateral_m"] > 1.0
+    assert all("lateral_m" in row for row in fly["farthest"])
+    assert s["fragments"]["landed"] == s["fragments"]["flown"] > 0
