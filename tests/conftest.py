@@ -1,6 +1,7 @@
 """Shared test helpers: writing a stand-in run's summary, the study commands' group
 (the studies take the function that runs one blast as ``runner``; the CLI takes it from
-click's context object, ``obj={"runner": ...}``), and the DEM tests' bonded rock."""
+click's context object, ``obj={"runner": ...}``), the DEM tests' bonded rock, and the small
+3D block design of the 3D tests."""
 
 from __future__ import annotations
 
@@ -82,3 +83,36 @@ def key_paths(obj, prefix="", rename=None):
             for k, v in row.items():
                 yield f"{prefix[:-1]}[].{k}"
                 yield from key_paths(v, f"{prefix[:-1]}[].{k}.", rename)
+
+
+def block_3d(z="0.6 m", width="1.2 m", floor_in_front="0.5 m", **over) -> dict:
+    """A 2 m vertical-faced 3D block of El Aljibe rock, ``width`` along z, with one 100 mm
+    emulsion hole 1 m behind the face at collar z = ``z`` (a design dict; ``over``
+    replaces top-level sections, ``bench_extra`` adds bench keys)."""
+    bench = {
+        "height": "2 m",
+        "face_angle": "90 deg",
+        "floor_in_front": floor_in_front,
+        "rock_behind": "2 m",
+        "rock_below": "0.6 m",
+        "width": width,
+        **over.pop("bench_extra", {}),
+    }
+    return {
+        "name": "block",
+        "dimension": 3,
+        "bench": bench,
+        "rock": {"material": "el_aljibe_rock"},
+        "holes": [
+            {
+                "collar": ["-1.0 m", "2 m", z],
+                "diameter": "100 mm",
+                "length": "2.2 m",
+                "charge": {"explosive": "el_aljibe_emulsion", "length": "1.4 m"},
+                "stemming": {"material": "el_aljibe_stemming", "length": "0.8 m"},
+            }
+        ],
+        "resolution": {"spacing": "100 mm"},
+        "run": {"end_time": "5 ms", "output_interval": "1 ms"},
+        **over,
+    }

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from conftest import block_3d
 from rockblast.assembly import AIR, EXPLOSIVE, ROCK, STEMMING, build_case
 from rockblast.assembly.charges import column_lighting, dilution_factor, explosive_variant
 from rockblast.design import Segment, design_from_dict, load_design
@@ -293,35 +294,8 @@ def test_air_layer_in_front_of_a_vertical_face():
 
 
 def test_small_3d_case():
-    design = design_from_dict(
-        {
-            "name": "block",
-            "dimension": 3,
-            "bench": {
-                "height": "2 m",
-                "face_angle": "90 deg",
-                "floor_in_front": "0.5 m",
-                "rock_behind": "2 m",
-                "rock_below": "0.6 m",
-                "width": "1.2 m",
-            },
-            "rock": {"material": "el_aljibe_rock"},
-            "holes": [
-                {
-                    "collar": ["-1.0 m", "2 m", "0.6 m"],
-                    "diameter": "100 mm",
-                    "length": "2.2 m",
-                    "charge": {"explosive": "el_aljibe_emulsion", "length": "1.4 m"},
-                    "stemming": {"material": "el_aljibe_stemming", "length": "0.8 m"},
-                }
-            ],
-            "resolution": {
-                "spacing": "100 mm",
-                "refinement": {"spacing": "25 mm", "radius": "0.1 m", "growth": 1.6},
-            },
-            "run": {"end_time": "5 ms", "output_interval": "1 ms"},
-        }
-    )
+    refine = {"spacing": "25 mm", "radius": "0.1 m", "growth": 1.6}
+    design = design_from_dict(block_3d(resolution={"spacing": "100 mm", "refinement": refine}))
     case = build_case(design)
     st = case.state
     vol = (2.0 * 2.6 + 0.5 * 0.6) * 1.2  # rock section (behind + below the floor) × width

@@ -11,35 +11,13 @@ import pytest
 import tomli_w
 from click.testing import CliRunner
 
+from conftest import block_3d
 from rockblast.cli.main import cli
 from rockblast.design.load import design_from_dict
 from rockblast.errors import InputErrors
 
 W = 1.2  # slice width (m)
-BASE = {
-    "name": "slice",
-    "dimension": 3,
-    "bench": {
-        "height": "2 m",
-        "face_angle": "90 deg",
-        "floor_in_front": "0.5 m",
-        "rock_behind": "2 m",
-        "rock_below": "0.6 m",
-        "width": f"{W} m",
-    },
-    "rock": {"material": "el_aljibe_rock"},
-    "holes": [
-        {
-            "collar": ["-1.0 m", "2 m", "0 m"],
-            "diameter": "100 mm",
-            "length": "2.2 m",
-            "charge": {"explosive": "el_aljibe_emulsion", "length": "1.4 m"},
-            "stemming": {"material": "el_aljibe_stemming", "length": "0.8 m"},
-        }
-    ],
-    "resolution": {"spacing": "100 mm"},
-    "run": {"end_time": "5 ms", "output_interval": "1 ms"},
-}
+BASE = block_3d(z="0 m", width=f"{W} m")
 
 
 def _design(z=0.0, spacing=None, sides=None, zs=None):

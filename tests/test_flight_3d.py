@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from conftest import block_3d
 from rockblast.ballistics.flight3d import fly_3d, ground_in_plane, states_at_3d
 from rockblast.ballistics.ground import GroundProfile
 from rockblast.ballistics.trajectory import fly
@@ -96,10 +97,6 @@ def test_the_profile_in_a_path_plane_is_the_stretched_bench():
 def _scene_3d():
     """tests/test_pile.py's scene extruded two layers along z; the flying blocks also move
     along the row (v_z = 3, −4, 0 m/s)."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).parent))
     from test_pile import DX, scene
 
     x2, v2, m2 = scene()
@@ -160,37 +157,15 @@ def test_a_3d_blast_flies_its_rock_along_the_row(tmp_path):
     from rockblast.blast import run_blast
     from rockblast.design.load import design_from_dict
 
+    run = {"end_time": "0.5 s", "handoff_time": "6 ms", "output_interval": "1 ms"}
     d = design_from_dict(
-        {
-            "name": "block3d",
-            "dimension": 3,
-            "bench": {
-                "height": "2 m",
-                "face_angle": "90 deg",
-                "floor_in_front": "3 m",
-                "rock_behind": "2 m",
-                "rock_below": "0.6 m",
-                "width": "0.6 m",
-                "spacing": "1.2 m",
-            },
-            "rock": {"material": "el_aljibe_rock"},
-            "holes": [
-                {
-                    "collar": ["-0.8 m", "2 m", "0 m"],
-                    "diameter": "100 mm",
-                    "length": "2.2 m",
-                    "charge": {"explosive": "el_aljibe_emulsion", "length": "1.4 m"},
-                    "stemming": {"material": "el_aljibe_stemming", "length": "0.8 m"},
-                }
-            ],
-            "resolution": {"spacing": "100 mm"},
-            "run": {
-                "end_time": "0.5 s",
-                "handoff_time": "6 ms",
-                "output_interval": "1 ms",
-                "pile": "deposit",
-            },
-        }
+        block_3d(
+            z="0 m",
+            width="0.6 m",
+            floor_in_front="3 m",
+            bench_extra={"spacing": "1.2 m"},
+            run={**run, "pile": "deposit"},
+        )
     )
     s = run_blast(d, output=tmp_path / "run", report=False, loading="borehole_pressure")
     fly = s["flyrock"]
