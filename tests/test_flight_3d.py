@@ -172,3 +172,26 @@ def test_a_3d_blast_flies_its_rock_along_the_row(tmp_path):
     assert fly["max_lateral_m"] > 1.0
     assert all("lateral_m" in row for row in fly["farthest"])
     assert s["fragments"]["landed"] == s["fragments"]["flown"] > 0
+
+
+def test_a_3d_flight_file_redraws_the_3d_paths_and_its_plan(tmp_path):
+    """flight.h5 of a 3D hand-off keeps the launch states in full: the report's paths,
+    flown again from them, end where the hand-off landed them (not where a section flight
+    with the lateral speed dropped would), and the plan figure is drawn."""
+    from rockblast.analysis.fragments import identify_fragments
+    from rockblast.analysis.handoff import hand_off
+    from rockblast.report.data import load_flight, save_flight
+    from rockblast.report.flight_figures import plot_landing_plan, trajectories
+
+    x, v, m, dx = _scene_3d()
+    f = identify_fragments(x, v, m, 2700.0, spacing=dx)
+    ho = hand_off(f, x, dx, ground=BENCH, cd=0.8, pile="deposit")
+    save_flight(tmp_path, ho, f, ground=BENCH, cd=0.8)
+    fl = load_flight(tmp_path)
+    paths = trajectories(fl["start_3d"], fl["velocity_3d"], fl["k"], fl["time_of_flight"])
+    ends = np.array([p[-1] for p in paths])
+    np.testing.assert_allclose(ends, ho.flight.end, rtol=1e-3, atol=1e-3)
+    np.testing.assert_allclose(fl["end_z"], ho.flight.lateral.z, rtol=1e-14)
+    out = tmp_path / "plan.png"
+    plot_landing_plan(fl["end"], fl["end_z"], fl["mass"], fl["landed"], width=0.2, path=out)
+    assert out.stat().st_size > 5000

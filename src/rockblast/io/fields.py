@@ -59,6 +59,9 @@ FLIGHT_UNITS: dict[str, str] = {
     "fragment_mass": "kg/m",
     "fragment_label": "1",
     "fragment_in_situ": "1",
+    "start_3d": "m",
+    "velocity_3d": "m/s",
+    "end_z": "m",
 }
 # suffixes of monitor and energy column names (docs/output.md, Monitors) -> unit
 _SUFFIX = (

@@ -40,9 +40,10 @@ def _frames(n_snap, flight, max_frames):
 def flight_positions(flight, times):
     """Fragment positions (n, T, 2) at ``times`` after hand-off: flying under gravity and
     drag, then resting at the landing point once their time of flight has passed."""
-    from rockblast.ballistics import states_at
+    from rockblast.report.flight_figures import path_states
 
-    st = states_at(flight["start"], flight["velocity"], flight["k"], times)[:, :, :2]
+    start = flight.get("start_3d", flight["start"])
+    st = path_states(start, flight.get("velocity_3d", flight["velocity"]), flight["k"], times)
     tof = np.asarray(flight["time_of_flight"], float)
     done = times[None, :] >= tof[:, None]
     end = np.asarray(flight["end"], float)

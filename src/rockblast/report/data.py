@@ -106,6 +106,10 @@ def save_flight(
     if roof is not None:
         data["roof"] = float(roof)
     data["index"] = np.asarray(f.index, np.int64)
+    if f.lateral is not None:  # 3D: the launch states in full and where along the row it lands
+        data["start_3d"] = np.asarray(f.lateral.start, float).reshape(n, 3)
+        data["velocity_3d"] = np.asarray(f.lateral.velocity, float).reshape(n, 3)
+        data["end_z"] = np.asarray(f.lateral.z, float) if ok else np.zeros(0)
     if fragments is not None:
         data["fragment_size"] = np.asarray(fragments.size, float)
         data["fragment_mass"] = np.asarray(fragments.mass, float)

@@ -235,6 +235,7 @@ def plot_maps(
 # re-exported here, where they have always been imported from.
 from rockblast.report.flight_figures import (  # noqa: E402  (after this module's own)
     ground_line,
+    plot_landing_plan,
     plot_pile,
     plot_trajectories,
     trajectories,
@@ -246,6 +247,7 @@ __all__ = [
     "marker_area",
     "new_figure",
     "particle_spacing",
+    "plot_landing_plan",
     "plot_maps",
     "plot_pile",
     "plot_response_burden",

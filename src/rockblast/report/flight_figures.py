@@ -8,19 +8,29 @@ import numpy as np
 from rockblast.report.canvas import VERTICAL, _save, new_figure
 
 
+def path_states(start, velocity, k, times, g=9.81) -> np.ndarray:
+    """Positions (n, T, 2) in the section (x, y) on the drag paths at ``times``: 2D launch
+    states, or 3D ones (n, 3) flown in full and projected onto the section."""
+    from rockblast.ballistics import states_at
+    from rockblast.ballistics.flight3d import states_at_3d
+
+    start, velocity = np.atleast_2d(start), np.atleast_2d(velocity)
+    if start.shape[1] == 3:
+        return states_at_3d(start, velocity, np.asarray(k, float), times, g=g)[:, :, :2]
+    return states_at(start, velocity, np.asarray(k, float), times, g=g)[:, :, :2]
+
+
 def trajectories(start, velocity, k, time_of_flight, end=None, points=200, g=9.81):
-    """Flight paths, a list of (m, 2) arrays from launch to landing, under gravity and drag
-    (:func:`rockblast.ballistics.states_at`, all fragments on one time grid up to the
+    """Flight paths, a list of (m, 2) arrays in the section from launch to landing, under
+    gravity and drag (:func:`path_states`, all fragments on one time grid up to the
     longest flight); each path ends at its landing point ``end`` (n, 2) when given, else at
     the state interpolated at its time of flight."""
-    from rockblast.ballistics import states_at
-
     start, velocity = np.atleast_2d(start), np.atleast_2d(velocity)
     tof = np.asarray(time_of_flight, float)
     if tof.size == 0:
         return []
     grid = np.linspace(0.0, float(tof.max()), points)
-    st = states_at(start, velocity, np.asarray(k, float), grid, g=g)[:, :, :2]
+    st = path_states(start, velocity, k, grid, g=g)
     out = []
     for i in range(len(start)):
         m = int(np.searchsorted(grid, tof[i], side="left"))
@@ -138,4 +148,32 @@ def plot_pile(x, height, path=None, ground=None, slope=None, title=None):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title(title or ("Muck pile" + (f" ({', '.join(text)})" if text else "")))
+    return _save(fig, path)
+
+
+def plot_landing_plan(end, end_z, mass, landed=None, reference=0.0, width=None, path=None,
+                      title=None):  # fmt: skip
+    """Plan view of a 3D run's landings: each landed fragment at (x, z), its marker area
+    by mass; the face line x = ``reference``; the modelled slice 0 ≤ z ≤ ``width``."""
+    x = np.asarray(end, float).reshape(-1, 2)[:, 0]
+    z = np.asarray(end_z, float)
+    m = np.asarray(mass, float)
+    ok = np.ones(x.size, bool) if landed is None else np.asarray(landed, bool)
+    if not ok.any():
+        return False
+    fig, ax = new_figure((7.2, 4.0))
+    ax = ax[0, 0]
+    size = 4.0 + 60.0 * m[ok] / m[ok].max()
+    ax.scatter(x[ok], z[ok], s=size, color="C3", alpha=0.6, lw=0, label="landing (area ∝ mass)")
+    ax.axvline(float(reference), color="0.3", lw=1.2, label="face toe")
+    if width is not None:
+        for zz in (0.0, float(width)):
+            ax.axhline(zz, color="0.55", lw=0.8, ls="--")
+        ax.plot([], [], color="0.55", lw=0.8, ls="--", label="modelled slice")
+    ax.set_xlabel("x, out of the face (m)")
+    ax.set_ylabel("z, along the row (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title or f"Landing points in plan ({int(ok.sum())} fragments)")
     return _save(fig, path)

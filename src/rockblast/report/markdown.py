@@ -32,6 +32,7 @@ FIGURES = (
     "maps",
     "distribution",
     "trajectories",
+    "landing_plan",
     "pile",
     "energy",
     "animation",
@@ -450,6 +451,8 @@ def write_report(
         ),
     )
     figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p, tag, design))
+    if flight is not None and "end_z" in flight:  # a 3D run
+        figure("landing_plan", "Landing points in plan", lambda p: _plan(flight, p, tag, design))
     figure("pile", "Muck-pile profile", lambda p: _pile(summary, folder, flight, p, tag))
     energy_title = f"{name} ({summary.get('preset') or 'default'})"
     figure(
@@ -509,14 +512,33 @@ def _maps(folder, times, path, tag=""):
     return True
 
 
+def _plan(flight, path, tag="", design=None):
+    width = None if design is None or design.bench.width is None else float(design.bench.width)
+    toe = (
+        float(design.bench.face[0][0])
+        if design is not None and hasattr(design.bench, "face")
+        else 0.0
+    )
+    return fg.plot_landing_plan(
+        flight["end"],
+        flight["end_z"],
+        flight["mass"],
+        flight["landed"],
+        reference=toe,
+        width=width,
+        path=path,
+        title=f"Landing points in plan, {tag}",
+    )
+
+
 def _trajectories(flight, path, tag="", design=None):
     if flight is None or len(flight.get("start", [])) == 0:
         return False
     n = len(flight["time_of_flight"])
     shown = min(int(np.count_nonzero(flight["landed"])), 150)
     fg.plot_trajectories(
-        flight["start"],
-        flight["velocity"],
+        flight.get("start_3d", flight["start"]),
+        flight.get("velocity_3d", flight["velocity"]),
         flight["k"],
         flight["time_of_flight"],
         path,
