@@ -14,7 +14,9 @@ most α times the error, α < 1 for stability (ASSUMED α = 0.5, PFC's usual cho
 ``max_speed`` limits the wall speed besides (a fast wall sends a wave into the specimen).
 The gain uses the previous step's N_c (at least 1). In a layered rock each disc meets the
 wall with its own group's k_n (the system's ``disc_kn``) and the gain takes ``kn`` (give the
-stiffest: ASSUMED, the step then stays stable on the softer discs too). Once settled,
+stiffest: ASSUMED, the step then stays stable on the softer discs too). :meth:`drive`
+turns walls from stress to strain control (a set inward speed: the platens of a biaxial
+test, rockblast.dem.biaxial) while the others keep their stress. Once settled,
 :meth:`reaction` gives the walls' forces on the discs, which
 rockblast.dem.viscous.ConstantForces keeps applying when the walls give way to a viscous
 boundary (rockblast.dem.blast_model).
@@ -57,6 +59,14 @@ class ServoBox:
         self.alpha, self.max_speed = float(alpha), float(max_speed)
         self.sigma = np.zeros(4)
         self.contacts = np.zeros(4)
+        self.rate = np.full(4, np.nan)  # inward speed of a driven wall (nan: servo)
+
+    def drive(self, walls, speed: float) -> None:
+        """Move ``walls`` (indices: 0 left, 1 right, 2 bottom, 3 top) inwards at ``speed``
+        (m/s; negative: outwards) instead of servoing their stress."""
+        if not math.isfinite(speed):
+            raise InputError("speed", speed, "must be a finite speed")
+        self.rate[list(walls)] = float(speed)
 
     def lengths(self) -> np.ndarray:
         """The current lengths of the walls (left, right, bottom, top)."""
@@ -89,6 +99,7 @@ class ServoBox:
                 self.alpha * length * self.thickness / (self.kn * np.maximum(self.contacts, 1) * dt)
             )
             speed = np.clip(gain * (self.target - self.sigma), -self.max_speed, self.max_speed)
+            speed = np.where(np.isnan(self.rate), speed, self.rate)
             self.pos += np.asarray(_INWARD) * speed * dt
         s = system.state
         over = self._overlaps(s.x, s.r)
@@ -105,12 +116,14 @@ class ServoBox:
             "pos": self.pos.copy(),
             "sigma": self.sigma.copy(),
             "contacts": self.contacts.copy(),
+            "rate": self.rate.copy(),
         }
 
     def set_state(self, state: dict) -> None:
         self.pos = np.array(state["pos"], float)
         self.sigma = np.array(state["sigma"], float)
         self.contacts = np.array(state["contacts"], float)
+        self.rate = np.array(state.get("rate", np.full(4, np.nan)), float)
 
 
 def settle(system, servo: ServoBox, tol=0.02, chunk=200, max_steps=40000, quiet=1e-3) -> int:
