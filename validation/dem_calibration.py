@@ -120,7 +120,10 @@ def main(argv=None) -> None:
                 continue
             cells = []
             for key in ("strength_MPa", "E_GPa", "nu"):
-                vals = [r[key] for r in sel]
+                vals = [r[key] for r in sel if r[key] == r[key]]  # NaN: not measured
+                if not vals:
+                    cells.append("–")
+                    continue
                 sd = statistics.stdev(vals) if len(vals) > 1 else float("nan")
                 cells.append(f"{statistics.mean(vals):.3g} ± {sd:.2g}")
             print(f"| {rock} | {test} | {len(sel)} | " + " | ".join(cells) + " |")
