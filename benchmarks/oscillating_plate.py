@@ -57,6 +57,7 @@ def run_rockblast(nx: int = 400, steps: int = 40, threads: int = 2, dt: float = 
     wall = time.perf_counter() - t2
     cpu = time.process_time() - c2
     solver.check()
+    profile = _pass_profile(solver, steps, dt)
     n = solver.state.n
     nb = solver.neighbour_stats()
     state_mb = solver.state.nbytes() / 2**20
@@ -86,7 +87,57 @@ def run_rockblast(nx: int = 400, steps: int = 40, threads: int = 2, dt: float = 
         "runtime_floor_mb": floor,
         "bytes_per_particle_above_floor": (peak - floor) * 2**20 / n,
         "bytes_per_particle_arrays": (state_mb + lists_mb) * 2**20 / n,
+        "profile_ms_per_step": profile,
     }
+
+
+# The compiled passes of a step, by the module attribute the solver calls them through.
+PASSES = (
+    ("rockblast.sph.interactions", "kinematics"),
+    ("rockblast.sph.interactions", "stress_forces"),
+    ("rockblast.sph.update", "constitutive"),
+    ("rockblast.sph.update", "kick_drift"),
+    ("rockblast.sph.update", "kick"),
+    ("rockblast.sph.update", "stable_dt"),
+    ("rockblast.sph.neighbours", "build_lists"),
+    ("rockblast.sph.neighbours", "max_drift"),
+)
+
+
+def _pass_profile(solver, steps: int, dt: float) -> dict:
+    """Milliseconds per step in each compiled pass, from a second run of ``steps`` steps
+    with each pass wrapped by a timer (the timed run above is left uninstrumented);
+    ``other`` is the rest of the step (Python between the passes, boundaries, loads)."""
+    import importlib
+
+    spent = {f"{m.rsplit('.', 1)[1]}.{f}": 0.0 for m, f in PASSES}
+    saved = []
+
+    def timed(key, fn):
+        def call(*args, **kw):
+            t = time.perf_counter()
+            out = fn(*args, **kw)
+            spent[key] += time.perf_counter() - t
+            return out
+
+        return call
+
+    for mod_name, fn_name in PASSES:
+        mod = importlib.import_module(mod_name)
+        saved.append((mod, fn_name, getattr(mod, fn_name)))
+        setattr(mod, fn_name, timed(f"{mod_name.rsplit('.', 1)[1]}.{fn_name}", saved[-1][2]))
+    try:
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            solver.step(dt)
+            solver.stable_dt()
+        total = time.perf_counter() - t0
+    finally:
+        for mod, fn_name, fn in saved:
+            setattr(mod, fn_name, fn)
+    out = {k: 1e3 * v / steps for k, v in spent.items()}
+    out["other"] = 1e3 * total / steps - sum(out.values())
+    return out
 
 
 def _pysph_python() -> str | None:
@@ -156,7 +207,9 @@ def main(argv=None) -> int:
         print(f"{name}: {r['particles']} particles, {r['steps']} steps, {r['threads']} threads")
         print(f"  wall {r['wall_s']:.3f} s -> {r['updates_per_s'] / 1e6:.2f} M particle-updates/s")
         for k, v in r.items():
-            if k not in ("code", "particles", "steps", "threads", "wall_s", "updates_per_s"):
+            if k == "profile_ms_per_step":
+                print("  profile (ms per step): " + ", ".join(f"{p} {t:.2f}" for p, t in v.items()))
+            elif k not in ("code", "particles", "steps", "threads", "wall_s", "updates_per_s"):
                 print(f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}")
     if "rockblast" in results and "pysph" in results:
         ratio = results["rockblast"]["updates_per_s"] / results["pysph"]["updates_per_s"]
