@@ -342,3 +342,63 @@ def test_a_sweep_row_of_a_section_run_carries_its_books_and_fragments(quick):
     assert row["largest_fragment_share"] == summary["fragments"]["largest_share"]
     assert row["expansion_work_J"] == summary["energy"]["expansion_J"]
     assert row["energy_relative_error"] == summary["energy"]["relative_error"] < 0.02
+
+
+def _charged(charge):
+    raw = copy.deepcopy(SMALL)
+    raw["section"]["holes"][0]["pressure"] = {"charge": charge, "period": "0.2 ms"}
+    return design_from_dict(raw)
+
+
+def test_a_holes_peak_pressure_from_its_charge_is_cui_s_formula():
+    """Cui et al.'s explosive (1000 kg/m³, 3000 m/s) in the 143 mm hole of the sandstone
+    layer (E 65.3 GPa, ν 0.14, discs 2600 kg/m³ at n = 0.16), by hand: coupled
+    ρ_r = 2184 kg/m³, c_p = √(E/((1 − ν²)ρ_r)) = 5522 m/s, P = 2.25 GPa · 2/(1 + 0.2487)
+    = 3.604 GPa (the paper used 4 GPa); decoupled, a 100 mm cartridge,
+    P = (1/8)·1000·3000²·(0.1/0.143)⁶·10 = 1.316 GPa."""
+    from rockblast.assembly.section import charge_peak, layer_params
+    from rockblast.dem.blast_model import Layer
+
+    def peak(charge):
+        d = _charged(charge)
+        layers = [
+            Layer(b, t, p, rho, float(lay.modulus), float(lay.poisson))
+            for (b, t), (p, rho), lay in zip(
+                d.layer_bands(), layer_params(d), d.section.layers, strict=True
+            )
+        ]
+        assert d.hole_layer(0) == 1  # the hole sits in the sandstone, below 0.6 m
+        return d.peak(0, charge_peak(d, 0, layers))
+
+    coupled = peak({"density": "1000 kg/m3", "vod": "3000 m/s"})
+    assert coupled == pytest.approx(3.604e9, rel=1e-3)
+    decoupled = peak({"density": "1000 kg/m3", "vod": "3000 m/s", "charge_radius": "100 mm"})
+    assert decoupled == pytest.approx(1.316e9, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("pressure", "field"),
+    [
+        ({"period": "0.2 ms"}, "section.holes[0].pressure.peak"),
+        (
+            {"peak": "1 GPa", "charge": {"density": "1000 kg/m3", "vod": "3 km/s"},
+             "period": "1 ms"},
+            "section.holes[0].pressure.peak",
+        ),
+        (
+            {"charge": {"density": "1000 kg/m3", "vod": "3 km/s", "charge_radius": "0.2 m"},
+             "period": "1 ms"},
+            "section.holes[0].pressure.charge.charge_radius",
+        ),
+        (
+            {"charge": {"density": "1000 kg/m3", "vod": "3 km/s", "n": 20}, "period": "1 ms"},
+            "section.holes[0].pressure.charge.n",
+        ),
+    ],
+)  # fmt: skip
+def test_a_hole_needs_one_peak_and_a_charge_that_fits(pressure, field):
+    raw = copy.deepcopy(SMALL)
+    raw["section"]["holes"][0]["pressure"] = pressure
+    with pytest.raises(InputErrors) as exc:
+        design_from_dict(raw)
+    assert field in {e.field for e in exc.value.errors}, exc.value.errors

@@ -25,7 +25,9 @@ import numpy as np
 from rockblast.dem.blast_model import BlastModel, Hole, Layer, build
 from rockblast.dem.bonded import BondParams
 from rockblast.dem.expansion import CosinePulse
+from rockblast.dem.viscous import wave_speeds
 from rockblast.design.section import SectionDesign, layer_micro
+from rockblast.empirical.borehole import coupled_wall_pressure, decoupled_wall_pressure
 from rockblast.simulation.simulation import Simulation
 
 
@@ -63,6 +65,27 @@ def layer_params(design: SectionDesign) -> list[tuple[BondParams, float]]:
     return out
 
 
+def charge_peak(design: SectionDesign, i: int, layers) -> float | None:
+    """Hole ``i``'s peak pressure from its charge (None when the design gives the peak):
+    Cui et al.'s coupled or decoupled wall pressure (rockblast.empirical.borehole), the
+    rock being the hole's layer: its bulk density ρ_disc(1 − n) at the packing's target
+    porosity (ASSUMED: the packed one is within a few % of it, and ρ_r enters only the
+    small impedance ratio) and the P-wave speed of its macroscopic E, ν
+    (rockblast.dem.viscous.wave_speeds, the speeds of its viscous boundary)."""
+    h = design.section.holes[i]
+    ch = h.pressure.charge
+    if ch is None:
+        return None
+    rc = float(h.radius) if ch.charge_radius is None else float(ch.charge_radius)
+    if rc >= float(h.radius) * (1.0 - 1e-12):
+        lay = layers[design.hole_layer(i)]
+        bulk = lay.density * (1.0 - float(design.packing.porosity))
+        cp = wave_speeds(lay.modulus, lay.poisson, bulk)[0]
+        return float(coupled_wall_pressure(ch.density, ch.vod, bulk, cp))
+    ratio = (rc / float(h.radius)) ** 2  # V_c/V_b of a cylindrical charge in its hole
+    return float(decoupled_wall_pressure(ch.density, ch.vod, ratio, 1.0, ch.n))
+
+
 def build_section_case(design: SectionDesign, preset: str | None = None) -> SectionCase:
     """The case of ``design`` at ``preset`` (module docstring)."""
     d = design if preset is None else design.at_resolution(preset)
@@ -74,11 +97,12 @@ def build_section_case(design: SectionDesign, preset: str | None = None) -> Sect
         for (b, t), (p, rho), lay in zip(d.layer_bands(), params, sec.layers, strict=True)
     ]
     hardest = max(params, key=lambda pr: pr[0].effective_modulus)[0]
+    peaks = [d.peak(i, charge_peak(d, i, layers)) for i in range(len(sec.holes))]
     holes = [
         Hole(
             c,
             float(h.radius),
-            CosinePulse(d.peak(i), float(h.pressure.period) * s),
+            CosinePulse(peaks[i], float(h.pressure.period) * s),
             delay=float(h.delay) * s,
             method=h.loading,
         )
@@ -131,7 +155,8 @@ def build_section_case(design: SectionDesign, preset: str | None = None) -> Sect
                 "radius_m": float(h.radius),
                 "delay_s": float(h.delay) * s,
                 "loading": h.loading,
-                "peak_Pa": d.peak(i),
+                "peak_Pa": peaks[i],
+                "peak_from": "charge" if h.pressure.charge is not None else "given",
                 "period_s": float(h.pressure.period) * s,
             }
             for i, (h, c) in enumerate(zip(sec.holes, d.hole_centres(), strict=True))

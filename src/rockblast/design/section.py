@@ -33,6 +33,7 @@ from typing import Annotated, Literal
 from pydantic import BeforeValidator, Field, model_validator
 
 from rockblast.design.quantities import (
+    ExplosiveDensity,
     Fraction,
     Length,
     Model,
@@ -47,6 +48,7 @@ from rockblast.errors import InputError, InputErrors, did_you_mean
 
 Pressure = quantity("pressure")
 PositivePressure = quantity("pressure", lambda x: _check(x > 0.0, x, "must be positive"))
+PositiveSpeed = quantity("velocity", lambda x: _check(x > 0.0, x, "must be positive"))
 Angle = quantity("angle")
 PositiveNumber = quantity("dimensionless", lambda x: _check(x > 0.0, x, "must be positive"))
 NonNegNumber = quantity("dimensionless", lambda x: _check(x >= 0.0, x, "must not be negative"))
@@ -109,13 +111,41 @@ class SectionLayer(Model):
     bonded: BondOverrides = BondOverrides()
 
 
+class HoleCharge(Model):
+    """The explosive in a hole, for a peak pressure from Cui et al.'s (2023) formulas:
+    ``density`` ρ0, ``vod`` D, ``charge_radius`` (default: the hole's: a coupled charge)
+    and ``n`` (the pressure rise as decoupled products strike the wall, 8–11 in the paper;
+    ASSUMED default 10, the middle of that range)."""
+
+    density: ExplosiveDensity
+    vod: PositiveSpeed
+    charge_radius: PositiveLength | None = None
+    n: Annotated[float, Field(ge=8.0, le=11.0)] = 10.0
+
+
 class HolePressure(Model):
     """The borehole pressure history: ``shape`` "cosine" P(t) = (Pm/2)(1 − cos 2πt/ΔT)
-    over 0 ≤ t ≤ ΔT (Cui et al. 2023), ``peak`` Pm, ``period`` ΔT."""
+    over 0 ≤ t ≤ ΔT (Cui et al. 2023), ``period`` ΔT, and either the ``peak`` Pm or the
+    hole's ``charge`` (HoleCharge), from which the assembly takes Pm: coupled
+    P = (ρ0D²/4)·2/(1 + ρ0D/(ρ_r c_p)) with the hole's layer's bulk density and P-wave
+    speed, decoupled P = (1/8)ρ0D²(V_c/V_b)³ n with V_c/V_b = (r_c/r_b)²
+    (rockblast.empirical.borehole)."""
 
     shape: Literal["cosine"] = "cosine"
-    peak: PositivePressure
+    peak: PositivePressure | None = None
+    charge: HoleCharge | None = None
     period: PositiveTime
+
+    @model_validator(mode="after")
+    def _one_peak(self) -> HolePressure:
+        if (self.peak is None) == (self.charge is None):
+            raise InputError(
+                "peak",
+                self.peak,
+                "give the peak pressure or the hole's charge (density, vod) to derive it, "
+                "one of the two",
+            )
+        return self
 
 
 class SectionHole(Model):
@@ -250,9 +280,20 @@ class SectionDesign(Model):
     def scale(self) -> float:
         return float(self.resolution.scale)
 
-    def peak(self, i: int) -> float:
-        """Hole ``i``'s peak pressure at the preset (× its ``pressure_scale``)."""
-        return float(self.section.holes[i].pressure.peak) * float(self.resolution.pressure_scale)
+    def peak(self, i: int, derived: float | None = None) -> float:
+        """Hole ``i``'s peak pressure at the preset (× its ``pressure_scale``): the given
+        peak, or ``derived`` (the assembly's, from the hole's charge and its layer)."""
+        given = self.section.holes[i].pressure.peak
+        pm = float(given) if given is not None else derived
+        if pm is None:
+            raise ValueError(f"hole {i}'s peak comes from its charge: pass the derived one")
+        return pm * float(self.resolution.pressure_scale)
+
+    def hole_layer(self, i: int) -> int:
+        """Index of the layer whose band holds hole ``i``'s centre (model coordinates)."""
+        y = self.hole_centres()[i][1]
+        bands = self.layer_bands()
+        return next((k for k, (b, t) in enumerate(bands) if b <= y <= t), len(bands) - 1)
 
     def layer_bands(self) -> list[tuple[float, float]]:
         """(bottom, top) of each layer in model coordinates (y up, 0 at the bottom), in the
@@ -330,6 +371,15 @@ def section_errors(d: SectionDesign, where: str = "") -> list[InputError]:
     for i, h in enumerate(sec.holes):
         cx, cy = h.center
         a = h.radius
+        ch = h.pressure.charge
+        if ch is not None and ch.charge_radius is not None and ch.charge_radius > a:
+            errs.append(
+                InputError(
+                    f"section.holes[{i}].pressure.charge.charge_radius",
+                    ch.charge_radius,
+                    f"wider than the hole (radius {a:g} m)",
+                )
+            )
         if not (a < cx < sec.width - a and a < cy < sec.height - a):
             errs.append(
                 InputError(
