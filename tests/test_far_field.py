@@ -172,3 +172,17 @@ def test_the_contact_surface_is_the_whole_interface_and_the_rock_touches_it(cont
 def test_contact_needs_an_fem_far_field():
     with pytest.raises(InputErrors, match=r"far_field\.coupling"):
         _design(method="sph", coupling="contact")
+
+
+def test_a_contact_surface_no_particle_touches_is_a_named_error(contact_case):
+    """Candidates taken from 5 m inside the near field never meet the interface faces."""
+    from dataclasses import replace
+
+    st, m = contact_case.state, contact_case.far_field
+    far_ids = st.id[(st.x[:, 0] > m.x_b + 5.0) & (st.x[:, 1] > m.y_b + 5.0)]
+    assert far_ids.size > 0
+    bad = replace(m, contact={**m.contact, "ids": far_ids})
+    sph, fem = contact_case.solver(), bad.system()
+    with pytest.raises(InputError, match="no particle lies on") as err:
+        bad.coupling(sph, fem)
+    assert err.value.field == "far_field.coupling"
