@@ -402,3 +402,22 @@ def test_a_hole_needs_one_peak_and_a_charge_that_fits(pressure, field):
     with pytest.raises(InputErrors) as exc:
         design_from_dict(raw)
     assert field in {e.field for e in exc.value.errors}, exc.value.errors
+
+
+def test_check_prints_a_charged_hole_without_its_peak(tmp_path):
+    """`rockblast check` of a section whose hole gives its charge: the peak is known only
+    once the case is built, so it is null in the JSON and said so in the text (exit 0)."""
+    import tomli_w
+
+    raw = copy.deepcopy(SMALL)
+    raw["section"]["holes"][0]["pressure"] = {
+        "charge": {"density": "1000 kg/m3", "vod": "3000 m/s"},
+        "period": "0.2 ms",
+    }
+    path = tmp_path / "charged.toml"
+    path.write_text(tomli_w.dumps(raw))
+    res = CliRunner().invoke(cli, ["check", str(path)])
+    assert res.exit_code == 0, res.output
+    assert "peak from its charge" in res.output
+    res = CliRunner().invoke(cli, ["check", str(path), "--json"])
+    assert res.exit_code == 0 and json.loads(res.output)["holes"][0]["peak_Pa"] is None

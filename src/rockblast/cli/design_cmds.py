@@ -151,7 +151,12 @@ def _human_section(r: dict) -> None:
         c = ", ".join(f"{v:g}" for v in h["center_m"])
         echo(
             f"  hole {h['name'] or '-'}: ({c}) m, radius {h['radius_m'] * 1e3:.0f} mm, delay "
-            f"{h['delay_s'] * 1e3:g} ms, peak {h['peak_Pa'] / 1e6:g} MPa"
+            f"{h['delay_s'] * 1e3:g} ms, "
+            + (
+                f"peak {h['peak_Pa'] / 1e6:g} MPa"
+                if h["peak_Pa"] is not None
+                else "peak from its charge (at build)"
+            )
         )
     echo(f"about {r['disc_count_estimate']:,} discs; end time {r['end_time_s'] * 1e3:g} ms")
 

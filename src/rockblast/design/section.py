@@ -280,14 +280,13 @@ class SectionDesign(Model):
     def scale(self) -> float:
         return float(self.resolution.scale)
 
-    def peak(self, i: int, derived: float | None = None) -> float:
+    def peak(self, i: int, derived: float | None = None) -> float | None:
         """Hole ``i``'s peak pressure at the preset (× its ``pressure_scale``): the given
-        peak, or ``derived`` (the assembly's, from the hole's charge and its layer)."""
+        peak, else ``derived`` (the assembly's, from the hole's charge and its layer), else
+        None (a charge's peak is known once the case is built)."""
         given = self.section.holes[i].pressure.peak
         pm = float(given) if given is not None else derived
-        if pm is None:
-            raise ValueError(f"hole {i}'s peak comes from its charge: pass the derived one")
-        return pm * float(self.resolution.pressure_scale)
+        return None if pm is None else pm * float(self.resolution.pressure_scale)
 
     def hole_layer(self, i: int) -> int:
         """Index of the layer whose band holds hole ``i``'s centre (model coordinates)."""
@@ -501,7 +500,7 @@ def section_summary(d: SectionDesign) -> dict:
                 "center_m": list(c),
                 "radius_m": x.radius,
                 "delay_s": t0,
-                "peak_Pa": d.peak(i),
+                "peak_Pa": d.peak(i),  # None: from the hole's charge, at build
             }
             for i, (x, c, t0) in enumerate(
                 zip(d.section.holes, d.hole_centres(), d.firing_times(), strict=True)
