@@ -18,10 +18,10 @@ from rockblast.materials.library import get_material
 def sandstone_micro(**over) -> dict:
     """sandstone_bonded's micro-parameters from the library (Cui et al. 2023's hard rock)
     as keyword arguments of rockblast.dem.bonded.BondParams, with ``over`` replaced."""
+    from rockblast.dem.bonded import BondParams
+
     b = get_material("sandstone_bonded").bonded
-    names = ("effective_modulus", "stiffness_ratio", "friction", "bond_modulus",
-             "bond_stiffness_ratio", "tensile_strength", "cohesion", "friction_angle")  # fmt: skip
-    return {k: float(getattr(b, k)) for k in names} | over
+    return {k: float(getattr(b, k)) for k in BondParams.FIELDS} | over
 
 
 def write_summary(output, summary: dict) -> dict:

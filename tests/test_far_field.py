@@ -159,14 +159,14 @@ def test_the_contact_surface_is_the_whole_interface_and_the_rock_touches_it(cont
     sim = contact_case.simulation()
     pc = sim.couplings[0]
     assert isinstance(pc, PenaltyContact) and pc.mu == 0.5
-    gap, face, *_, dx, rows = pc._gaps()
+    raw, face, *_, dx, rows = pc.gaps()
     sx = sim.system("sph").state.x[rows]
     near = np.minimum(np.abs(sx[:, 0] - m.x_b), np.abs(sx[:, 1] - m.y_b)) < 0.5 * dx + 1e-9
     assert near.sum() > 100 and np.all(face[near] >= 0)
     # the lattice's cells are not exactly square: raw overlaps up to 3e-4 r (measured), the
     # contact starts from them (no initial force) and every candidate starts unloaded
-    assert np.all(np.abs(gap[near] + pc.g0[near]) < 1e-3 * dx[near])
-    assert np.all(gap >= 0.0)
+    assert np.all(np.abs(raw[near]) < 1e-3 * dx[near])
+    assert np.all(raw - pc.g0 >= 0.0)
 
 
 def test_contact_needs_an_fem_far_field():

@@ -31,7 +31,7 @@ import numpy as np
 
 from rockblast.assembly.particles import ROCK
 from rockblast.errors import InputError
-from rockblast.fem.mesh import Mesh, check_mesh
+from rockblast.fem.mesh import Mesh, boundary_faces, check_mesh, faces_on_planes
 from rockblast.simulation.contact import PenaltyContact
 from rockblast.simulation.ghosts import GhostTie
 from rockblast.sph.state import GHOST, VISCOUS, ParticleState
@@ -76,8 +76,7 @@ class FarFieldMesh:
             damping_ratio=c["damping_ratio"],
             ids=c["ids"],
         )
-        gap, face, *_, dx, _ = pc._gaps()
-        raw = gap + pc.g0  # the overlap the contact ignores (a lattice cell is not square)
+        raw, face, *_, dx, _ = pc.gaps()  # raw: a not-square cell's overlap included
         if not np.any((face >= 0) & (np.abs(raw) < 0.125 * dx)):
             raise InputError(
                 "far_field.coupling",
@@ -180,22 +179,12 @@ def _contact(ff, mesh: Mesh, state: ParticleState, x_b, y_b) -> dict:
     """The contact's faces (the mesh's boundary faces on the interface lines x = x_b and
     y = y_b), its candidate particles (those within CONTACT_SUPPORTS kernel supports of
     the interface) and the design's parameters."""
-    from rockblast.fem.mesh import boundary_faces
-
+    planes = [(axis, v) for axis, v in ((0, x_b), (1, y_b)) if v is not None]
     faces = boundary_faces(mesh.conn)[0]
-    fx = mesh.x[faces]
-    tol = 1e-9 * float(np.ptp(mesh.x))
-    on = np.zeros(faces.shape[0], dtype=bool)
-    dist = np.full(state.n, np.inf)
-    if x_b is not None:
-        on |= np.all(np.abs(fx[:, :, 0] - x_b) < tol, axis=1)
-        dist = np.minimum(dist, np.abs(state.x[:, 0] - x_b))
-    if y_b is not None:
-        on |= np.all(np.abs(fx[:, :, 1] - y_b) < tol, axis=1)
-        dist = np.minimum(dist, np.abs(state.x[:, 1] - y_b))
+    dist = np.min([np.abs(state.x[:, axis] - v) for axis, v in planes], axis=0)
     reach = CONTACT_SUPPORTS * 2.0 * float(state.h.max())
     return {
-        "faces": faces[on],
+        "faces": faces[faces_on_planes(mesh.x, faces, planes)],
         "ids": state.id[dist < reach].copy(),
         "friction": ff.friction,
         "penalty_scale": ff.penalty_scale,
@@ -253,14 +242,6 @@ def _l_mesh(lo, hi, x_b, y_b, h0, growth, x, far, dx0):
     XX, YY = np.meshgrid(X, Y, indexing="ij")
     nodes = np.column_stack([XX.ravel(), YY.ravel()])[used]
     check_mesh(nodes, conn)
-    from rockblast.fem.mesh import boundary_faces
-
     faces, _ = boundary_faces(conn)
-    fx, fy = nodes[faces, 0], nodes[faces, 1]
-    tol = 1e-9 * max(hi - lo)
-    outer = np.zeros(faces.shape[0], dtype=bool)
-    if x_b is not None:
-        outer |= np.all(np.abs(fx - lo[0]) < tol, axis=1)
-    if y_b is not None:
-        outer |= np.all(np.abs(fy - lo[1]) < tol, axis=1)
-    return Mesh(nodes, conn), faces[outer]
+    planes = [(axis, lo[axis]) for axis, v in ((0, x_b), (1, y_b)) if v is not None]
+    return Mesh(nodes, conn), faces[faces_on_planes(nodes, faces, planes)]

@@ -17,7 +17,7 @@ ASSUMED: the ground of a 3D blast is the design's (x, y) landing profile extende
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -130,5 +130,4 @@ def _stack(parts) -> Landing:
     if not parts:
         e = np.zeros(0)
         return Landing(e, e, e, e, e, e, e, e, e.astype(np.int64), e.astype(bool))
-    names = ("x", "y", "t", "vx", "vy", "x0", "y0", "max_height", "segment", "landed")
-    return Landing(*(np.concatenate([getattr(p, n) for p in parts]) for n in names))
+    return Landing(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Landing)))

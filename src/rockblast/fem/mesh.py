@@ -233,6 +233,16 @@ def boundary_faces(conn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return faces[once], elem[once]
 
 
+def faces_on_planes(x: np.ndarray, faces: np.ndarray, planes) -> np.ndarray:
+    """Mask of ``faces`` (node lists into ``x``) lying wholly in one of ``planes``,
+    (axis, value) pairs (x_axis = value, to 1e-9 of the mesh's extent)."""
+    tol = 1e-9 * float(np.ptp(x))
+    on = np.zeros(faces.shape[0], dtype=bool)
+    for axis, value in planes:
+        on |= np.all(np.abs(x[faces, axis] - value) < tol, axis=1)
+    return on
+
+
 def face_elements(conn: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Element owning each boundary face (−1 where a face is not on the boundary)."""
     bf, be = boundary_faces(conn)

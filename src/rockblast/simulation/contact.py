@@ -99,19 +99,25 @@ class PenaltyContact:
         self.dissipated = 0.0
         self.active = 0  # particles in contact after the last step
         self.g0 = np.zeros(self.ids.size)  # initial overlaps (≤ 0), in id order
-        self.g0 = np.minimum(self._gaps()[0], 0.0)
+        self.g0 = np.minimum(self.gaps()[0], 0.0)
 
-    def _gaps(self):
-        """(gap past the initial overlap g − g0, face, weights, closest point, normal, cell
-        size) of the candidates, in id order; the overlaps g0 are relaxed as they open."""
+    def gaps(self):
+        """(gap g = (x − q)·n − r, face, weights, closest point q, normal n, cell size,
+        rows) of the candidates in id order, g = inf where no face is in reach; the raw
+        geometry, initial overlaps included."""
         st = self.sph.state
         rows = self._rows()
         dx = (st.mass[rows] / st.rho[rows]) ** (1.0 / st.x.shape[1])
-        r = 0.5 * dx
-        face, w, q, n = self._closest(st.x[rows], float(r.max()))
-        g = np.where(face >= 0, np.einsum("nd,nd->n", st.x[rows] - q, n) - r, np.inf)
+        face, w, q, n = self._closest(st.x[rows], float(0.5 * dx.max()))
+        g = np.where(face >= 0, np.einsum("nd,nd->n", st.x[rows] - q, n) - 0.5 * dx, np.inf)
+        return g, face, w, q, n, dx, rows
+
+    def _gaps(self):
+        """:meth:`gaps` with the gap past the initial overlap, g − g0; the overlaps g0 are
+        relaxed as they open."""
+        g, *rest = self.gaps()
         self.g0 = np.maximum(self.g0, np.minimum(g, 0.0))
-        return g - self.g0, face, w, q, n, dx, rows
+        return (g - self.g0, *rest)
 
     # --------------------------------------------------------------- search and laws
     def _rows(self) -> np.ndarray:

@@ -153,11 +153,10 @@ def interface_wave(
 
 def fem_faces_at(fem, axis: int, value: float) -> np.ndarray:
     """The mesh's boundary faces (node lists) lying in the plane x_axis = value."""
-    from rockblast.fem.mesh import boundary_faces
+    from rockblast.fem.mesh import boundary_faces, faces_on_planes
 
     faces = boundary_faces(fem.conn)[0]
-    tol = 1e-9 * float(np.ptp(fem.x))
-    return faces[np.all(np.abs(fem.x[faces, axis] - value) < tol, axis=1)]
+    return faces[faces_on_planes(fem.x, faces, [(axis, value)])]
 
 
 def spring_interface_pulse(t, v_inc, Z: float, kappa: float, eta: float = 0.0):
