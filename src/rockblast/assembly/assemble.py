@@ -22,6 +22,7 @@ from rockblast.assembly.boreholes import band_spacings, layout_hole
 from rockblast.assembly.holefill import core_particles, owned, ring_particles
 from rockblast.assembly.particles import ROCK, ParticleSet, concat
 from rockblast.design import geometry as geo
+from rockblast.design.checks import symmetry_planes
 from rockblast.errors import InputError
 
 LOADINGS = ("explicit", "borehole_pressure")
@@ -117,6 +118,13 @@ def resolve_close(ps: ParticleSet) -> tuple[ParticleSet, int, int]:
     return ps.take(keep), merged, dropped
 
 
+def _slice(design) -> tuple[list[float], tuple[float, float] | None]:
+    """z of the 3D domain's mirror planes and its z extent (none in 2D)."""
+    if design.dimension != 3:
+        return [], None
+    return symmetry_planes(design), (0.0, float(design.bench.width))
+
+
 def build_particles(
     design,
     loading: str = "explicit",
@@ -138,7 +146,11 @@ def build_particles(
             design, s0, field_path if ref is not None else field_path.replace(".refinement", "")
         )
     check_apart(design)
-    layouts = [layout_hole(i, h, s0, spacings, radius, layers) for i, h in enumerate(design.holes)]
+    mirrors, z_range = _slice(design)
+    layouts = [
+        layout_hole(i, h, s0, spacings, radius, layers, mirrors, z_range)
+        for i, h in enumerate(design.holes)
+    ]
     sets = [bench_lattice(design, base, layouts, air_layer)]
     for lay in layouts:
         sets += [core_particles(design, lay, loading), ring_particles(design, lay)]

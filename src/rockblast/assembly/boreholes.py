@@ -13,6 +13,12 @@ Every hole gets a frame along its axis (u from the collar down the hole, w acros
 Because each ring's cells tile the ring exactly and sit half a cell inside its faces, two
 particles of neighbouring bands are never closer than half the finer spacing, and the
 spacing changes by at most the growth factor between neighbours.
+
+A 3D hole whose axis lies in a mirror plane of the domain (a slice's side at z = 0 or
+z = width) is half in the slice: its core gets a cell face on the plane (a break at w = 0
+along the local axis normal to it), so no particle sits on the plane (its image would
+coincide with it) and the cells beyond it, contents included, are left out
+(``HoleLayout.z_range``); the wall then holds the half hole's faces and cavity.
 """
 
 from __future__ import annotations
@@ -67,6 +73,15 @@ class HoleLayout:
     boxes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     core_edges: list[np.ndarray] = field(default_factory=list)
     layers: int = 1
+    z_range: tuple[float, float] | None = None  # 3D: the slice 0 ≤ z ≤ width
+
+    def in_domain(self, points) -> np.ndarray:
+        """Global points within the domain's z extent (all of them in 2D)."""
+        p = np.atleast_2d(np.asarray(points, float))
+        if self.z_range is None or p.shape[1] < 3:
+            return np.ones(len(p), dtype=bool)
+        lo, hi = self.z_range
+        return (p[:, 2] >= lo - 1e-12) & (p[:, 2] <= hi + 1e-12)
 
     @property
     def dim(self) -> int:
@@ -108,13 +123,35 @@ class HoleLayout:
         return ring_cells(lo, hi, self.spacings[k], self.layers, breaks)
 
 
+def mirror_axes(frame: Frame, mirrors, tol: float = 1e-9) -> set[int]:
+    """Local transverse axes (1 or 2) normal to a mirror plane z = c that holds the hole's
+    axis (3D; ``mirrors`` the planes' z)."""
+    if frame.origin.size != 3:
+        return set()
+    d = frame.axes[0]
+    out = set()
+    for c in mirrors:
+        if abs(d[2]) < tol and abs(frame.origin[2] - c) < tol:
+            out |= {k for k in (1, 2) if abs(abs(frame.axes[k][2]) - 1.0) < 1e-9}
+    return out
+
+
 def layout_hole(
-    index: int, hole, s0: float, spacings: list[float], radius: float, layers: int = 1
+    index: int,
+    hole,
+    s0: float,
+    spacings: list[float],
+    radius: float,
+    layers: int = 1,
+    mirrors=(),
+    z_range=None,
 ) -> HoleLayout:
     """The core lattice and ring boxes of ``hole`` (a design Hole inside its Design).
 
     The core reaches ``radius`` from the axis (at least MIN_CORE_LAYERS cells of rock
-    beyond the wall) and ``radius`` beyond the collar and the bottom along the axis."""
+    beyond the wall) and ``radius`` beyond the collar and the bottom along the axis.
+    ``mirrors``: z of the domain's mirror planes (3D); ``z_range`` its z extent (module
+    docstring: a hole on a mirror)."""
     frame = hole_frame(hole.collar, hole.direction())
     L = float(hole.length)
     a = 0.5 * float(hole.diameter)
@@ -136,12 +173,16 @@ def layout_hole(
     for s in segs:
         if s.kind == "explosive" and s.diameter < 2 * a - 1e-9:
             w_breaks += [-0.5 * s.diameter, 0.5 * s.diameter]
-    w_in = _core_edges_1d(w_breaks, s0)
-    w_edges = np.concatenate(
-        [np.linspace(-r_w, -a, m_w + 1)[:-1], w_in, np.linspace(a, r_w, m_w + 1)[1:]]
-    )
+
+    def w_edges(split: bool) -> np.ndarray:
+        w_in = _core_edges_1d(w_breaks + ([0.0] if split else []), s0)
+        return np.concatenate(
+            [np.linspace(-r_w, -a, m_w + 1)[:-1], w_in, np.linspace(a, r_w, m_w + 1)[1:]]
+        )
+
     dim = frame.origin.size
-    edges = [u_edges] + [w_edges] * (dim - 1)
+    split = mirror_axes(frame, mirrors)
+    edges = [u_edges] + [w_edges(k in split) for k in range(1, dim)]
     lo = np.array([e[0] for e in edges])
     hi = np.array([e[-1] for e in edges])
     out = HoleLayout(
@@ -155,6 +196,7 @@ def layout_hole(
         [(lo, hi)],
         edges,
         layers,
+        None if z_range is None else (float(z_range[0]), float(z_range[1])),
     )
     for s in spacings[1:]:
         lo, hi = lo - layers * s, hi + layers * s

@@ -53,10 +53,12 @@ def cavity_mask(lay: HoleLayout, local: np.ndarray) -> np.ndarray:
 
 
 def core_particles(design, lay: HoleLayout, loading: str) -> ParticleSet:
-    """Core cells: hole contents (always) and rock cells whose centre lies in the rock."""
+    """Core cells: hole contents (those within the domain's z extent: all but the far half
+    of a hole on a 3D mirror) and rock cells whose centre lies in the rock."""
     cells = lay.core_cells()
     x = lay.frame.to_global(cells.centre)
     in_hole, seg, filled = core_kind(lay, cells.centre, loading)
+    filled &= lay.in_domain(x)
     shape = tuple(len(e) - 1 for e in lay.core_edges)
     key = (np.int64(lay.index) << KEY_SHIFT) + np.ravel_multi_index(cells.index.T, shape)
     rock = ~in_hole & design.in_rock(x, tol=0.0)

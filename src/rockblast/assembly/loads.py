@@ -23,6 +23,13 @@ def _stemming_density(hole, library) -> float:
     return 1.0 if seg is None else float(get_material(seg.material, library).density)
 
 
+def _share(wall) -> np.ndarray:
+    """Each hole's part inside the domain (½ for a hole on a 3D mirror: its section and
+    wall perimeter are halved with its cavity; assembly.wall)."""
+    share = getattr(wall, "share", None)
+    return 1.0 if share is None else np.asarray(share, float)
+
+
 def borehole_load(case, history=None) -> BoreholeLoad:
     """The load of a case built with ``loading="borehole_pressure"``; ``history``: an
     optional prescribed p(t) instead of the isentrope."""
@@ -52,7 +59,7 @@ def borehole_load(case, history=None) -> BoreholeLoad:
     if case.options.get("venting", "none") == "collar":
         # the collar's open section: the slot's width in 2D, the hole's area in 3D
         d = np.array([hole.diameter for hole in design.holes], float)
-        vent = d if design.dimension == 2 else 0.25 * np.pi * d**2
+        vent = d if design.dimension == 2 else 0.25 * np.pi * d**2 * _share(case.wall)
         plug = [_stemming_density(hole, lib) for hole in design.holes]
     return BoreholeLoad(
         case.wall,
@@ -96,8 +103,8 @@ def _column_load(case, explosives, factor, rows) -> GasColumnLoad:
         st.x[rows],
         st.dx0[rows],
         factor=factor,
-        vent_area=d if two else 0.25 * np.pi * d**2,
+        vent_area=d if two else 0.25 * np.pi * d**2 * _share(case.wall),
         plug_density=[_stemming_density(hole, lib) for hole in design.holes],
-        perimeter=np.full(d.size, 2.0) if two else np.pi * d,
+        perimeter=np.full(d.size, 2.0) if two else np.pi * d * _share(case.wall),
         damage_vent={"free": free, "rock": rock, "threshold": 0.9, "every": 2e-5},
     )

@@ -40,7 +40,9 @@ class BoreholeWall:
     ``particle`` (row in the state, equal to its id at build), ``normal`` (n, dim),
     ``area`` (m per unit thickness in 2D, m² in 3D), ``depth`` (m), ``t_light`` (s),
     ``hole`` index; per hole: ``cavity_volume`` (m² per unit thickness in 2D: d·L) and
-    ``charge_volume`` (the charge's own section, d_c·L) over all its charge stretches.
+    ``charge_volume`` (the charge's own section, d_c·L) over all its charge stretches, and
+    ``share``, the part of the hole inside the domain (½ for a hole on a 3D mirror plane:
+    both volumes are that part's; rockblast.assembly.boreholes).
     """
 
     particle: np.ndarray
@@ -51,6 +53,7 @@ class BoreholeWall:
     hole: np.ndarray
     cavity_volume: np.ndarray
     charge_volume: np.ndarray
+    share: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.particle.size
@@ -81,7 +84,8 @@ def lit_depth(lay, u) -> np.ndarray:
 
 def wall_faces(lay) -> tuple[np.ndarray, ...]:
     """(neighbour flat index, normal (local, unit), face size, face depth u) of every core
-    cell face between a cavity cell and a non-cavity cell, plus the cavity volume."""
+    cell face between a cavity cell and a non-cavity cell, plus the cavity volume inside
+    the domain and the share of the whole cavity that is."""
     cells = lay.core_cells()
     shape = tuple(len(e) - 1 for e in lay.core_edges)
     cav = gas_mask(lay, cells.centre).reshape(shape)
@@ -111,16 +115,20 @@ def wall_faces(lay) -> tuple[np.ndarray, ...]:
             out_n.append(np.tile(n, (ii[0].size, 1)))
             out_a.append(a)
             out_u.append(u)
-    vol = float(np.sum(cells.volume[cav.ravel()]))
+    whole = float(np.sum(cells.volume[cav.ravel()]))
+    kept = cav.ravel() & lay.in_domain(lay.frame.to_global(cells.centre))
+    vol = float(np.sum(cells.volume[kept]))
+    share = vol / whole if whole > 0.0 else 1.0
     if not out_idx:
         dim = len(shape)
-        return (np.zeros(0, np.int64), np.zeros((0, dim)), np.zeros(0), np.zeros(0), vol)
+        return (np.zeros(0, np.int64), np.zeros((0, dim)), np.zeros(0), np.zeros(0), vol, share)
     return (
         np.concatenate(out_idx),
         np.concatenate(out_n),
         np.concatenate(out_a),
         np.concatenate(out_u),
         vol,
+        share,
     )
 
 
@@ -131,12 +139,14 @@ def build_wall(layouts, keys: np.ndarray, lighting) -> BoreholeWall:
     order = np.argsort(keys)
     sorted_keys = keys[order]
     rows, normals, areas, depths, holes, times = [], [], [], [], [], []
-    cav, chg = [], []
+    cav, chg, shares = [], [], []
     for lay in layouts:
-        idx, n_loc, a, u, vol = wall_faces(lay)
+        idx, n_loc, a, u, vol, share = wall_faces(lay)
         cav.append(vol)
+        shares.append(share)
         chg.append(
-            sum(
+            share
+            * sum(
                 s.length * (s.diameter if lay.dim == 2 else np.pi * s.diameter**2 / 4)
                 for s in lay.segments
                 if s.kind == "explosive"
@@ -166,4 +176,5 @@ def build_wall(layouts, keys: np.ndarray, lighting) -> BoreholeWall:
         cat(holes).astype(np.int64),
         np.array(cav),
         np.array(chg),
+        np.array(shares),
     )

@@ -183,7 +183,7 @@ def _hole_in_rock(d, h, p: str) -> list[InputError]:
     ]
 
 
-def _symmetry_planes(d) -> list[float]:
+def symmetry_planes(d) -> list[float]:
     """z of the 3D domain's mirror planes: side_min (z = 0) and side_max (z = width)."""
     b = d.boundaries
     planes = [0.0] if b.side_min.kind == "symmetry" else []
@@ -202,7 +202,7 @@ def _symmetry(d) -> list[InputError]:
     """
     if d.dimension != 3 or d.bench.width is None:
         return []
-    planes, errs = _symmetry_planes(d), []
+    planes, errs = symmetry_planes(d), []
     for i, h in enumerate(d.holes):
         if len(h.collar) != 3 or h.length is None:
             continue
