@@ -131,8 +131,10 @@ def build_particles(
     air_layer: float = 0.0,
     layers: int = 1,
     field_path: str = "resolution.refinement.spacing",
+    widen: bool = False,
 ) -> Assembly:
-    """All particles of ``design`` at its current resolution (see the module docstring)."""
+    """All particles of ``design`` at its current resolution (see the module docstring);
+    ``widen``: holes narrower than the core spacing one cell wide (equivalent_cavity)."""
     if loading not in LOADINGS:
         raise InputError("loading", loading, f"must be one of {', '.join(LOADINGS)}")
     res = design.resolution
@@ -148,7 +150,7 @@ def build_particles(
     check_apart(design)
     mirrors, z_range = _slice(design)
     layouts = [
-        layout_hole(i, h, s0, spacings, radius, layers, mirrors, z_range)
+        layout_hole(i, h, s0, spacings, radius, layers, mirrors, z_range, widen)
         for i, h in enumerate(design.holes)
     ]
     sets = [bench_lattice(design, base, layouts, air_layer)]

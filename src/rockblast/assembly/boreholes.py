@@ -19,6 +19,11 @@ z = width) is half in the slice: its core gets a cell face on the plane (a break
 along the local axis normal to it), so no particle sits on the plane (its image would
 coincide with it) and the cells beyond it, contents included, are left out
 (``HoleLayout.z_range``); the wall then holds the half hole's faces and cavity.
+
+With ``equivalent_cavity`` (3D borehole-pressure loading; rockblast.assembly.charges) a hole
+narrower than the core spacing s0 is widened to one cell, half-width max(d/2, s0/2): the
+hole's stretches (cavity, stemming, decks) are then s0 wide and the rock around them is
+cells of the full spacing, not slivers d wide; ``bore_radius`` keeps the real d/2.
 """
 
 from __future__ import annotations
@@ -74,6 +79,15 @@ class HoleLayout:
     core_edges: list[np.ndarray] = field(default_factory=list)
     layers: int = 1
     z_range: tuple[float, float] | None = None  # 3D: the slice 0 ≤ z ≤ width
+    bore_radius: float | None = None  # the real d/2 where the hole was widened
+
+    @property
+    def section_ratio(self) -> float:
+        """Modelled over real hole section, (2a)²/(π r_b²), for a widened hole (1 when the
+        hole is modelled at its own width)."""
+        if self.bore_radius is None or self.bore_radius >= self.half_width:
+            return 1.0
+        return (2.0 * self.half_width) ** 2 / (np.pi * self.bore_radius**2)
 
     def in_domain(self, points) -> np.ndarray:
         """Global points within the domain's z extent (all of them in 2D)."""
@@ -145,16 +159,19 @@ def layout_hole(
     layers: int = 1,
     mirrors=(),
     z_range=None,
+    widen: bool = False,
 ) -> HoleLayout:
     """The core lattice and ring boxes of ``hole`` (a design Hole inside its Design).
 
     The core reaches ``radius`` from the axis (at least MIN_CORE_LAYERS cells of rock
     beyond the wall) and ``radius`` beyond the collar and the bottom along the axis.
     ``mirrors``: z of the domain's mirror planes (3D); ``z_range`` its z extent (module
-    docstring: a hole on a mirror)."""
+    docstring: a hole on a mirror); ``widen``: a hole narrower than s0 is made one cell
+    wide (equivalent_cavity)."""
     frame = hole_frame(hole.collar, hole.direction())
     L = float(hole.length)
-    a = 0.5 * float(hole.diameter)
+    bore = 0.5 * float(hole.diameter)
+    a = max(bore, 0.5 * s0) if widen else bore
     segs = hole.segments()
     m_w = max(MIN_CORE_LAYERS, round_half_up((radius - a) / s0))
     m_u = max(MIN_CORE_LAYERS, round_half_up(radius / s0))
@@ -171,7 +188,8 @@ def layout_hole(
     )
     w_breaks = [-a, a]
     for s in segs:
-        if s.kind == "explosive" and s.diameter < 2 * a - 1e-9:
+        # a decoupled cartridge's own wall (in a widened hole the cavity is the cell)
+        if s.kind == "explosive" and s.diameter < 2 * bore - 1e-9 and a == bore:
             w_breaks += [-0.5 * s.diameter, 0.5 * s.diameter]
 
     def w_edges(split: bool) -> np.ndarray:
@@ -197,6 +215,7 @@ def layout_hole(
         edges,
         layers,
         None if z_range is None else (float(z_range[0]), float(z_range[1])),
+        bore if a > bore else None,
     )
     for s in spacings[1:]:
         lo, hi = lo - layers * s, hi + layers * s

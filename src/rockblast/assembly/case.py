@@ -163,8 +163,8 @@ def build_case(
     ``extra_library``: material-library files added to the design's own.
     ``loading``: "explicit" (detonation products as particles) or "borehole_pressure"
     (explosive stretches left empty, walls tagged in ``case.wall``).
-    ``charge_scaling``: "slot" or "equivalent_energy" (2D, docs/assembly.md); None: the
-    design's ``bench.charge_scaling``.
+    ``charge_scaling``: "slot" or "equivalent_energy" (2D), "equivalent_cavity" (3D
+    borehole pressure; docs/assembly.md); None: the design's ``bench.charge_scaling``.
     ``air_layer``: thickness of air in front of the face (0: free surface).
     """
     if charge_scaling is None:
@@ -177,7 +177,15 @@ def build_case(
     # at_resolution refuses a resolution that cannot fit in memory (design/resources.py)
     design = design.at_resolution(preset or "default")
     lib = tuple(design.materials.library) + tuple(str(p) for p in extra_library)
-    asm = build_particles(design, loading, air_layer, layers_per_band, where)
+    cavity = charge_scaling == "equivalent_cavity"
+    if cavity and (design.dimension != 3 or loading != "borehole_pressure"):
+        raise InputError(
+            "charge_scaling",
+            charge_scaling,
+            "applies to 3D designs with loading = 'borehole_pressure' (a hole one lattice "
+            "cell wide holding the real charge's energy)",
+        )
+    asm = build_particles(design, loading, air_layer, layers_per_band, where, widen=cavity)
     ps = asm.particles
     variants = _explosive_materials(design, asm, charge_scaling, lib)
     uniq, inverse = np.unique(ps.material.astype(str), return_inverse=True)

@@ -18,6 +18,12 @@ hole spacing along the row) so that the section holds the real charge per unit
 thickness, ρπd²/(4S): ρ0, A, B, C, E0 and P_CJ are multiplied by f, D is kept. Then the
 products' pressure at every relative volume V = ρ0/ρ is f times the original, sound speeds
 and the VOD are unchanged and 1 − V_CJ = P_CJ/(ρ0D²) is unchanged.
+
+``"equivalent_cavity"`` (3D, borehole-pressure loading): a hole narrower than the lattice
+spacing s becomes a cavity one cell wide (s × s in section, rockblast.assembly.boreholes)
+that holds the real charge's energy: the products' pressure at relative volume V of the
+cavity is k⁻¹ times the isentrope's, k = s²/(πd²/4) the section ratio, the same dilution
+as ``equivalent_energy`` over the cell instead of the row (rockblast.assembly.loads).
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ import numpy as np
 from rockblast.design.scaling import dilution_factor  # noqa: F401  (re-exported)
 from rockblast.errors import InputError
 
-CHARGE_SCALINGS = ("slot", "equivalent_energy")
+CHARGE_SCALINGS = ("slot", "equivalent_energy", "equivalent_cavity")
 
 
 def columns(segments) -> list[list[int]]:

@@ -7,6 +7,8 @@ that plugs the collar is the assembly's business, so it lives here.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from rockblast.assembly.charges import dilution_factor, explosive_variant
@@ -21,6 +23,22 @@ def _stemming_density(hole, library) -> float:
     vents as soon as its charge is lit, the plug having no length)."""
     seg = next((s for s in hole.segments() if s.kind == "stemming"), None)
     return 1.0 if seg is None else float(get_material(seg.material, library).density)
+
+
+def _equivalent_cavity(wall, factor):
+    """A hole widened to a lattice cell (equivalent_cavity, assembly.charges): its
+    products fill the cell's cavity at the real charge's energy. With k the section ratio
+    (modelled over real), the charge volume the isentrope starts from is k times the
+    real one (a coupled charge fills the cell; a decoupled one or an air deck keeps its
+    real expansion ratio) and the pressure is 1/k of the isentrope's, so that the energy,
+    the pressure factor times E0 times the charge volume, is the real charge's."""
+    k = getattr(wall, "section_ratio", None)
+    if k is None or np.all(np.asarray(k) == 1.0):
+        return wall, factor
+    k = np.asarray(k, float)
+    return replace(wall, charge_volume=np.asarray(wall.charge_volume) * k), list(
+        np.asarray(factor, float) / k
+    )
 
 
 def _share(wall) -> np.ndarray:
@@ -50,19 +68,20 @@ def borehole_load(case, history=None) -> BoreholeLoad:
         if eos_id != EOS_JWL:
             raise ValueError(f"borehole-pressure loading needs a JWL explosive ({name})")
         explosives.append((par, mat.burn.D))
-    ids = np.asarray(case.wall.particle, np.int64)
+    wall, factor = _equivalent_cavity(case.wall, factor)
+    ids = np.asarray(wall.particle, np.int64)
     order = np.argsort(case.state.id)
     rows = order[np.searchsorted(case.state.id[order], ids)]
     vent = plug = None
     if getattr(design.bench, "borehole_gas", "uniform") == "column":
-        return _column_load(case, explosives, factor, rows)
+        return _column_load(case, wall, explosives, factor, rows)
     if case.options.get("venting", "none") == "collar":
         # the collar's open section: the slot's width in 2D, the hole's area in 3D
         d = np.array([hole.diameter for hole in design.holes], float)
         vent = d if design.dimension == 2 else 0.25 * np.pi * d**2 * _share(case.wall)
         plug = [_stemming_density(hole, lib) for hole in design.holes]
     return BoreholeLoad(
-        case.wall,
+        wall,
         explosives,
         case.state.x[rows],
         case.state.dx0[rows],
@@ -81,7 +100,7 @@ def free_surface(bench) -> np.ndarray:
     return np.vstack([[bench.x_front, 0.0], face, [end]])
 
 
-def _column_load(case, explosives, factor, rows) -> GasColumnLoad:
+def _column_load(case, wall, explosives, factor, rows) -> GasColumnLoad:
     """The gas-column load (sph/column_load.py): the plug is the stemming (its density; its
     section and the vents' the hole's: 2D the slot's width, 3D πd²/4; its wall perimeter
     2D 2 per unit thickness, 3D πd); rock particles within 1.5 spacings of the free surface
@@ -98,7 +117,7 @@ def _column_load(case, explosives, factor, rows) -> GasColumnLoad:
     near = polyline_distance(st.x[:, :2], free_surface(design.bench)) <= 1.5 * st.dx0
     free = st.id[near & (case.role[st.id] == ROCK)]
     return GasColumnLoad(
-        case.wall,
+        wall,
         explosives,
         st.x[rows],
         st.dx0[rows],

@@ -42,7 +42,9 @@ class BoreholeWall:
     ``hole`` index; per hole: ``cavity_volume`` (m² per unit thickness in 2D: d·L) and
     ``charge_volume`` (the charge's own section, d_c·L) over all its charge stretches, and
     ``share``, the part of the hole inside the domain (½ for a hole on a 3D mirror plane:
-    both volumes are that part's; rockblast.assembly.boreholes).
+    both volumes are that part's; rockblast.assembly.boreholes), and ``section_ratio``,
+    the modelled over the real hole section (> 1 for a hole widened to a lattice cell,
+    equivalent_cavity; the charge volume stays the real one).
     """
 
     particle: np.ndarray
@@ -54,6 +56,7 @@ class BoreholeWall:
     cavity_volume: np.ndarray
     charge_volume: np.ndarray
     share: np.ndarray | None = None
+    section_ratio: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.particle.size
@@ -139,11 +142,12 @@ def build_wall(layouts, keys: np.ndarray, lighting) -> BoreholeWall:
     order = np.argsort(keys)
     sorted_keys = keys[order]
     rows, normals, areas, depths, holes, times = [], [], [], [], [], []
-    cav, chg, shares = [], [], []
+    cav, chg, shares, ratios = [], [], [], []
     for lay in layouts:
         idx, n_loc, a, u, vol, share = wall_faces(lay)
         cav.append(vol)
         shares.append(share)
+        ratios.append(lay.section_ratio)
         chg.append(
             share
             * sum(
@@ -177,4 +181,5 @@ def build_wall(layouts, keys: np.ndarray, lighting) -> BoreholeWall:
         np.array(cav),
         np.array(chg),
         np.array(shares),
+        np.array(ratios),
     )

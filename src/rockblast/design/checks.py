@@ -105,6 +105,14 @@ def _charge_scaling(d) -> list[InputError]:
                 "about 4S/(πd) times the row's charge)",
             )
         ]
+    if d.dimension == 2 and b.charge_scaling == "equivalent_cavity":
+        return [
+            InputError(
+                "bench.charge_scaling",
+                b.charge_scaling,
+                "applies to 3D designs (a 2D section dilutes its charge with 'equivalent_energy')",
+            )
+        ]
     if d.dimension == 3 and b.charge_scaling == "equivalent_energy":
         return [
             InputError(

@@ -48,7 +48,9 @@ class Bench(Model):
     # keeps the section's full slot charge ρ·d per unit thickness; "equivalent_energy"
     # dilutes it to the row's real charge ρπd²/(4S) (docs/assembly.md). Not given: the
     # row's real charge in 2D (bench.spacing then required: design/checks.py), none in 3D.
-    charge_scaling: Literal["slot", "equivalent_energy"] | None = None
+    # "equivalent_cavity" (3D, borehole-pressure loading): a hole narrower than the lattice
+    # becomes a cavity one cell wide holding the real charge's energy (docs/assembly.md).
+    charge_scaling: Literal["slot", "equivalent_energy", "equivalent_cavity"] | None = None
     # Borehole-pressure loading: "collar" lets each hole's products blow down through the
     # collar once a rigid, frictionless stemming plug has been pushed out (sph/borehole.py:
     # the earliest venting); "none" keeps them in (the latest). The two bracket the real
