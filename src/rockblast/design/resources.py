@@ -20,8 +20,11 @@ The estimate is deliberately simple:
   gives 5.6 µs, as the solver does;
 - run time = N × steps / (``UPDATES_PER_CORE_S`` × cores): 0.42–0.44 M particle-updates/s
   were measured on one core (2D borehole pressure, 45,600 and 198,259 particles), 0.89 M/s
-  on two (README). The acceleration limit of the step and explicit products make real runs
-  slower, so the time is a lower estimate, good to a factor of about 2.
+  on two (README); in 3D 0.15–0.17 M/s on one core (the El Aljibe slice at 400 mm,
+  24,346–28,144 particles, beside one other job), about 2.6 times fewer per particle for
+  its three to four times more neighbours. The acceleration limit of the step and explicit
+  products make real runs slower, so the time is a lower estimate, good to a factor of
+  about 2.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from rockblast.errors import InputError
 
 BYTES_PER_PARTICLE = {2: 1000, 3: 2000}  # 2D: measured 720 B, with margin
 BASE_BYTES = 0.5 * 2**30  # interpreter, NumPy, Numba and compiled kernels
-UPDATES_PER_CORE_S = 4.0e5
+UPDATES_PER_CORE_S = {2: 4.0e5, 3: 1.6e5}
 CFL = 0.3
 H_FACTOR = 1.3
 # A run longer than this is not refused (it may be meant) but warned about.
@@ -115,7 +118,7 @@ def estimate(design, sph_time: float | None = None) -> dict:
         "wave_speed_m_s": c,
         "steps": steps,
         "cores": ncore,
-        "run_time_s": n * steps / (UPDATES_PER_CORE_S * ncore),
+        "run_time_s": n * steps / (UPDATES_PER_CORE_S[design.dimension] * ncore),
     }
 
 
