@@ -13,7 +13,7 @@ from numba import njit
 
 from rockblast.dem.bond import INTACT
 from rockblast.dem.bond_kernels import bond_forces, local_damping_forces
-from rockblast.dem.kernels import _lower, find_pairs, find_wall_contacts, pair_forces, wall_forces
+from rockblast.dem.kernels import find_pairs, find_wall_contacts, pair_forces, wall_forces
 
 # advance_bonded calls a parallel kernel (bond_kernels.local_damping_forces) from inside a
 # compiled loop; if Numba's thread pool has not been started by then, that call crashes
@@ -24,11 +24,15 @@ numba.get_num_threads()
 
 @njit(cache=True)
 def opened_energy(old_keys, old_xi, keys, par, group, div, wall):
-    """½ Σ k_t ξ² of the contacts in ``old_keys`` that are not in the sorted ``keys``; a key
-    is i·div + j (``wall``: j a wall, the disc's own k_t), k_t = par[g_i, g_j, 1]."""
+    """½ Σ k_t ξ² of the contacts in the sorted ``old_keys`` that are not in the sorted
+    ``keys``; a key is i·div + j (``wall``: j a wall, the disc's own k_t), k_t = par[g_i,
+    g_j, 1]. Both sorted: one merge-like pass (a binary search per old contact was a tenth
+    of a bonded step of 3,000 discs, measured)."""
     out = 0.0
+    s = 0
     for c in range(old_keys.size):
-        s = _lower(keys, old_keys[c])
+        while s < keys.size and keys[s] < old_keys[c]:
+            s += 1
         if s == keys.size or keys[s] != old_keys[c]:
             i = old_keys[c] // div
             j = i if wall else old_keys[c] % div

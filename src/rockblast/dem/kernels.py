@@ -16,6 +16,11 @@ Contacts carry history (tangential spring ξ, rolling spring M_k) under a key: i
 pairs (i < j), i·n_w + w for walls; keys are kept sorted, so the previous step's history of
 a contact is found by binary search, and a contact that opened loses it.
 
+The pair contacts are computed in parallel (``prange``), each into its own row with its
+own history look-up, and added onto the discs serially in key order afterwards, so that
+the forces and energies do not depend on the number of threads (bit for bit;
+tests/test_dem_kernels.py).
+
 ``par`` is a table (G, G, 7) of rows (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r) for the contact of
 a disc of contact group g_i with one of group g_j (``group`` (n,) per disc; one group, G =
 1, is the plain case; a wall contact takes the disc's own row par[g_i, g_i]; the rows of
@@ -27,8 +32,9 @@ friction and rolling slip (rockblast.dem.contact) and [1] the stored spring ener
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from rockblast.dem.contact import (
     damping_from_restitution_nb,
@@ -40,6 +46,12 @@ from rockblast.dem.contact import (
 )
 
 KN, KT, E, CT, MU, MUR, ETAR = range(7)
+
+# pair_forces calls a parallel kernel (_pair_rows), also from inside the compiled loops of
+# rockblast.dem.loop and .bond_loop; there it crashes the process (a segfault) if Numba's
+# thread pool has not been started (rockblast.dem.bond_loop's note). Asking for the thread
+# count starts it, for every module that imports these kernels.
+numba.get_num_threads()
 
 
 @njit(cache=True)
@@ -56,13 +68,92 @@ def _lower(a, v):
 
 
 @njit(cache=True)
-def _push(out, m, key):
-    if m == out.size:
-        grown = np.empty(2 * out.size, np.int64)
-        grown[:m] = out[:m]
-        out = grown
-    out[m] = key
-    return out, m + 1
+def _put(out, m, lim, key):
+    """Write ``key`` at out[m] if m < lim; the count goes on beyond ``lim`` (an overflow the
+    caller sees and mends)."""
+    if m < lim:
+        out[m] = key
+    return m + 1
+
+
+@njit(cache=True)
+def _cells(sk, start, k0, k1):
+    """Range [lo, hi) in the disc order of the cells k0..k1: from the table ``start`` of
+    each cell's first disc where the grid has one (start.size = cells + 1), else by binary
+    search in the sorted keys ``sk``."""
+    if start.size:
+        nc = start.size - 1
+        if k1 < 0 or k0 >= nc:
+            return 0, 0
+        return start[max(k0, 0)], start[min(k1, nc - 1) + 1]
+    return _lower(sk, k0), _lower(sk, k1 + 1)
+
+
+@njit(cache=True)
+def _disc_pairs(i, x, r, plain, big, bigs, key, ny, cell, order, sk, start, out, m, lim):
+    """Disc i's pairs (i < j for a small disc; a big one's with every other big disc j > i
+    and every small disc it reaches) written from out[m] (up to ``lim``); returns the new
+    count. The cells of one column of the grid have consecutive keys (key = column·ny +
+    row), so the rows a disc searches in a column are one range (:func:`_cells`).
+    ``plain``: the active discs that are not big (one look-up per neighbour)."""
+    n = x.shape[0]
+    if big[i]:
+        for j in bigs:
+            if j <= i:
+                continue
+            dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
+            rr = r[i] + r[j]
+            if dx * dx + dy * dy < rr * rr:
+                m = _put(out, m, lim, i * n + j)
+        reach = int(np.ceil((r[i] + 0.5 * cell) / cell))
+        yi = key[i] % ny
+        # the rows within reach, clipped to the grid: a row outside would alias
+        y_lo, y_hi = max(yi - reach, 0), min(yi + reach, ny - 1)
+        for ddx in range(-reach, reach + 1):
+            k0 = key[i] + ddx * ny + (y_lo - yi)
+            lo, hi = _cells(sk, start, k0, k0 + (y_hi - y_lo))
+            for s in range(lo, hi):
+                j = order[s]
+                if not plain[j]:
+                    continue
+                dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
+                rr = r[i] + r[j]
+                if dx * dx + dy * dy < rr * rr:
+                    m = _put(out, m, lim, min(i, j) * n + max(i, j))
+        return m
+    for ddx in range(-1, 2):
+        k0 = key[i] + ddx * ny - 1  # rows yi − 1 .. yi + 1 (inside the grid: its margin)
+        lo, hi = _cells(sk, start, k0, k0 + 2)
+        for s in range(lo, hi):
+            j = order[s]
+            if j <= i or not plain[j]:
+                continue
+            dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
+            rr = r[i] + r[j]
+            if dx * dx + dy * dy < rr * rr:
+                m = _put(out, m, lim, i * n + j)
+    return m
+
+
+# discs per block of the parallel search, and the room each block starts with per disc;
+# a grid of at most _DENSE cells per disc gets a table of each cell's first disc
+_BLOCK, _ROOM, _DENSE = 256, 4, 8
+
+
+@njit(cache=True, parallel=True)
+def _search_blocks(x, r, active, plain, big, bigs, key, ny, cell, order, sk, start, buf, cnt,
+                   room):  # fmt: skip
+    """Each block b of _BLOCK discs, in parallel, writes its pairs into its own part
+    buf[b·room : (b + 1)·room] and their number into cnt[b] (which may exceed ``room``)."""
+    n = x.shape[0]
+    for b in prange(cnt.size):
+        m0 = b * room
+        m = m0
+        for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
+            if active[i]:
+                m = _disc_pairs(i, x, r, plain, big, bigs, key, ny, cell, order, sk, start,
+                                buf, m, m0 + room)  # fmt: skip
+        cnt[b] = m - m0
 
 
 @njit(cache=True)
@@ -72,7 +163,15 @@ def find_pairs(x, r, active, cell):
     neighbouring cells, so only the 3×3 cells around such a disc are searched. A disc
     larger than that (a few big fragments among many small ones) searches the cells its
     reach r + cell/2 covers for the small discs, and the other big discs directly (testing
-    it against all, as before, made the search grow as N² with spread radii)."""
+    it against all, as before, made the search grow as N² with spread radii).
+
+    The cells are found in a table of each cell's first disc where the grid has at most
+    _DENSE cells per disc, else by binary search in the sorted keys (a few discs flung far
+    would make the table huge). The discs are searched in blocks in parallel
+    (:func:`_search_blocks`), each block into its own part of the buffer (a block that
+    found more pairs than its part holds is searched again on its own, its number now
+    known); the pairs are then sorted, so the keys do not depend on the blocks or the
+    number of threads."""
     n = x.shape[0]
     ix = np.floor(x[:, 0] / cell).astype(np.int64)
     iy = np.floor(x[:, 1] / cell).astype(np.int64)
@@ -81,53 +180,35 @@ def find_pairs(x, r, active, cell):
     key = (ix - ix0) * ny + (iy - iy0)
     big = 2.0 * r > cell
     bigs = np.nonzero(big & active)[0]
+    plain = (active != 0) & ~big
     order = np.argsort(key)
     sk = key[order]
-    out = np.empty(max(16, 4 * n), np.int64)
+    nc = ((ix.max() - ix0 + 2) * ny) if n else 0
+    start = np.zeros(nc + 1 if nc <= _DENSE * n + 64 else 0, np.int64)
+    if start.size:
+        for i in range(n):
+            if 0 <= key[i] < nc:  # always, but for a non-finite position
+                start[key[i] + 1] += 1
+        for c in range(nc):
+            start[c + 1] += start[c]
+    nblock = (n + _BLOCK - 1) // _BLOCK
+    room = _ROOM * _BLOCK
+    buf = np.empty(nblock * room, np.int64)
+    cnt = np.zeros(nblock, np.int64)
+    _search_blocks(x, r, active, plain, big, bigs, key, ny, cell, order, sk, start, buf, cnt, room)
+    out = np.empty(cnt.sum(), np.int64)
     m = 0
-    for i in range(n):
-        if not active[i]:
+    for b in range(nblock):
+        if cnt[b] <= room:
+            out[m : m + cnt[b]] = buf[b * room : b * room + cnt[b]]
+            m += cnt[b]
             continue
-        if big[i]:
-            for j in bigs:
-                if j <= i:
-                    continue
-                dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
-                rr = r[i] + r[j]
-                if dx * dx + dy * dy < rr * rr:
-                    out, m = _push(out, m, i * n + j)
-            reach = int(np.ceil((r[i] + 0.5 * cell) / cell))
-            yi = iy[i] - iy0
-            for ddx in range(-reach, reach + 1):
-                for ddy in range(-reach, reach + 1):
-                    if yi + ddy < 0 or yi + ddy >= ny:  # a key outside the column aliases
-                        continue
-                    k = key[i] + ddx * ny + ddy
-                    lo = _lower(sk, k)
-                    hi = _lower(sk, k + 1)
-                    for s in range(lo, hi):
-                        j = order[s]
-                        if big[j] or not active[j]:
-                            continue
-                        dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
-                        rr = r[i] + r[j]
-                        if dx * dx + dy * dy < rr * rr:
-                            out, m = _push(out, m, min(i, j) * n + max(i, j))
-            continue
-        for ddx in range(-1, 2):
-            for ddy in range(-1, 2):
-                k = key[i] + ddx * ny + ddy
-                lo = _lower(sk, k)
-                hi = _lower(sk, k + 1)
-                for s in range(lo, hi):
-                    j = order[s]
-                    if j <= i or not active[j] or big[j]:
-                        continue
-                    dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
-                    rr = r[i] + r[j]
-                    if dx * dx + dy * dy < rr * rr:
-                        out, m = _push(out, m, i * n + j)
-    return np.sort(out[:m])
+        lim = m + cnt[b]
+        for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
+            if active[i]:
+                m = _disc_pairs(i, x, r, plain, big, bigs, key, ny, cell, order, sk, start, out,
+                                m, lim)  # fmt: skip
+    return np.sort(out)
 
 
 def cell_size(r) -> float:
@@ -181,20 +262,28 @@ def _one_contact(nx, ny, delta, vx, vy, wi, wj, ai, aj, m_eff, i_r, r_eff, xi, m
     return fn, ft, mr, xi2, mk2, dn, dtn, dr, w_t + w_r, stored
 
 
-@njit(cache=True)
-def pair_forces(
-    x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, group, dt, f, tq, fd, td, en
-):
-    """Add the forces ``f`` (n, 2) and torques ``tq`` (n,) of the pair contacts ``keys``;
-    returns their new (ξ, M_k)."""
+# the columns of a pair contact's row (_pair_rows): force on i, torques on i and j, the
+# dashpot parts of them, slip work and stored energy
+_FX, _FY, _TI, _TJ, _GX, _GY, _DI, _DJ, _SLIP, _STORED = range(10)
+
+
+@njit(cache=True, parallel=True)
+def _pair_rows(
+    x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, group, dt, row, live, xi_new,
+    mk_new,
+):  # fmt: skip
+    """Per pair contact c, in parallel: its row (the _FX.. columns), new ξ and M_k, and
+    ``live`` = 0 for a contact of two fixed bodies (no force, no history). Each contact
+    writes only its own row: nothing is shared between the threads."""
     n = x.shape[0]
-    xi_new = np.zeros(keys.size)
-    mk_new = np.zeros(keys.size)
-    for c in range(keys.size):
+    for c in prange(keys.size):
         i, j = keys[c] // n, keys[c] % n
         im = inv_m[i] + inv_m[j]
         if im == 0.0:
+            live[c] = 0
+            xi_new[c], mk_new[c] = 0.0, 0.0
             continue
+        live[c] = 1
         dx, dy = x[i, 0] - x[j, 0], x[i, 1] - x[j, 1]
         dist = np.sqrt(dx * dx + dy * dy)
         nx, ny = dx / dist, dy / dist
@@ -222,22 +311,56 @@ def pair_forces(
         fn, ft, mr = out[0], out[1], out[2]
         xi_new[c], mk_new[c] = out[3], out[4]
         dn, dtn, dr = out[5], out[6], out[7]
-        en[0] += out[8]
-        en[1] += out[9]
-        fx, fy = fn * nx - ft * ny, fn * ny + ft * nx
-        f[i, 0] += fx
-        f[i, 1] += fy
-        f[j, 0] -= fx
-        f[j, 1] -= fy
-        tq[i] += -ai * ft + mr
-        tq[j] += -aj * ft - mr
-        gx, gy = dn * nx - dtn * ny, dn * ny + dtn * nx
-        fd[i, 0] += gx
-        fd[i, 1] += gy
-        fd[j, 0] -= gx
-        fd[j, 1] -= gy
-        td[i] += -ai * dtn + dr
-        td[j] += -aj * dtn - dr
+        row[c, _FX] = fn * nx - ft * ny
+        row[c, _FY] = fn * ny + ft * nx
+        row[c, _TI] = -ai * ft + mr
+        row[c, _TJ] = -aj * ft - mr
+        row[c, _GX] = dn * nx - dtn * ny
+        row[c, _GY] = dn * ny + dtn * nx
+        row[c, _DI] = -ai * dtn + dr
+        row[c, _DJ] = -aj * dtn - dr
+        row[c, _SLIP] = out[8]
+        row[c, _STORED] = out[9]
+
+
+@njit(cache=True)
+def pair_forces(
+    x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, group, dt, f, tq, fd, td, en
+):
+    """Add the forces ``f`` (n, 2) and torques ``tq`` (n,) of the pair contacts ``keys``;
+    returns their new (ξ, M_k). The contacts are computed in parallel, each into its own
+    row (:func:`_pair_rows`), and added onto the discs and ``en`` serially in key order
+    afterwards (as rockblast.dem.bond_kernels does the bonds): two contacts of one disc
+    would race on its force, and the sums are the same, bit for bit, for any number of
+    threads."""
+    n = x.shape[0]
+    nk = keys.size
+    row = np.empty((nk, 10))
+    live = np.empty(nk, np.uint8)
+    xi_new = np.empty(nk)
+    mk_new = np.empty(nk)
+    _pair_rows(
+        x, v, w, r, inv_m, inv_i, keys, old_keys, old_xi, old_mk, par, group, dt, row, live,
+        xi_new, mk_new,
+    )  # fmt: skip
+    for c in range(nk):
+        if not live[c]:
+            continue
+        i, j = keys[c] // n, keys[c] % n
+        en[0] += row[c, _SLIP]
+        en[1] += row[c, _STORED]
+        f[i, 0] += row[c, _FX]
+        f[i, 1] += row[c, _FY]
+        f[j, 0] -= row[c, _FX]
+        f[j, 1] -= row[c, _FY]
+        tq[i] += row[c, _TI]
+        tq[j] += row[c, _TJ]
+        fd[i, 0] += row[c, _GX]
+        fd[i, 1] += row[c, _GY]
+        fd[j, 0] -= row[c, _GX]
+        fd[j, 1] -= row[c, _GY]
+        td[i] += row[c, _DI]
+        td[j] += row[c, _DJ]
     return xi_new, mk_new
 
 

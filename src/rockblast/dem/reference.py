@@ -221,3 +221,13 @@ def local_damping_forces(f, tq, v, w, mass, moving, rotating, g, alpha):
     fd = bond.local_damping(f + mass[:, None] * g[None, :], v, alpha) * moving[:, None]
     td = bond.local_damping(tq, w, alpha) * (moving & rotating)
     return fd, td
+
+
+def opened_energy(old_keys, old_xi, keys, par, group, div, wall):
+    """NumPy twin of bond_loop.opened_energy: ½ Σ k_t ξ² of the old contacts not in
+    ``keys``."""
+    gone = ~np.isin(old_keys, keys)
+    i = old_keys[gone] // div
+    j = i if wall else old_keys[gone] % div
+    kt = par[group[i], group[j], 1]
+    return 0.5 * float(np.sum(kt * old_xi[gone] ** 2))
