@@ -1,8 +1,10 @@
 """Many DEM steps in one compiled call: the same step as DEMSystem.step (kick–drift, search,
 contact forces, kick, dashpot work booked as the leapfrog does it; rockblast.dem.system),
 without Python's overhead per step. tests/test_dem.py checks it against stepping the
-system one step at a time, the NumPy-level path. (Numba's cache keys on this file's own
-time stamp: touch it, and kernels.py, when a law they compile in changes.)"""
+system one step at a time, the NumPy-level path. The search and the contact forces it
+calls are parallel kernels (rockblast.dem.kernels, which starts Numba's thread pool at
+import). (Numba's cache keys on this file's own time stamp: touch it, and kernels.py, when
+a law they compile in changes; a change to this file makes a checkout recompile it.)"""
 
 from __future__ import annotations
 
