@@ -139,6 +139,18 @@ def test_search_of_a_crowded_block_overflowing_its_room_finds_the_brute_force_pa
     np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, 1e300])
+def test_search_with_a_disc_flung_to_a_non_finite_position_finds_the_other_pairs(bad):
+    """A blown-up disc (the system's check stops the run after the step) must not stop the
+    search inside the compiled loop: the grid's cell count overflows, and the search falls
+    back to the binary search; the finite discs' pairs are the brute-force twin's."""
+    x, _, _, r, _, _, active, _ = _scene()
+    x[20] = (bad, 0.5)
+    keys = nb.find_pairs(x, r, active, nb.cell_size(r))
+    np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
+    assert keys.size > 20
+
+
 @pytest.mark.parametrize("wall", [False, True])
 def test_energy_of_the_opened_contacts_agrees_with_the_numpy_twin(wall):
     """The tangential springs of the contacts that opened (in the old keys, not in the

@@ -184,7 +184,8 @@ def find_pairs(x, r, active, cell):
     order = np.argsort(key)
     sk = key[order]
     nc = ((ix.max() - ix0 + 2) * ny) if n else 0
-    start = np.zeros(nc + 1 if nc <= _DENSE * n + 64 else 0, np.int64)
+    # (nc < 0: a non-finite position overflowed the grid; the step's check then stops it)
+    start = np.zeros(nc + 1 if 0 <= nc <= _DENSE * n + 64 else 0, np.int64)
     if start.size:
         for i in range(n):
             if 0 <= key[i] < nc:  # always, but for a non-finite position
