@@ -100,3 +100,14 @@ def test_refused_in_2d_and_with_explicit_products(tmp_path):
     path.write_text(tomli_w.dumps(data))
     res = CliRunner().invoke(cli, ["check", str(path)])
     assert res.exit_code == 2 and "charge_scaling" in res.output
+
+
+def test_check_warns_of_a_narrow_hole_kept_at_its_own_width():
+    from rockblast.design import blast_summary
+
+    def warned(design):
+        return any("narrower than" in w for w in blast_summary(design)["warnings"])
+
+    assert warned(_design("slot"))  # 100 mm hole, 250 mm particles
+    assert not warned(_design())  # equivalent_cavity
+    assert not warned(_design("slot", spacing=0.1))  # the hole as wide as the cells

@@ -142,6 +142,27 @@ def require_fits(design, field: str = "resolution.spacing") -> dict:
     return est
 
 
+def hole_warnings(design) -> list[str]:
+    """A 3D borehole-pressure design whose holes are narrower than its particles and kept
+    at their own width: the products' early work then goes mostly into artificial
+    viscosity (92 % in the El Aljibe slice at 400 mm; docs/validation.md)."""
+    res = design.resolution
+    if design.dimension != 3 or res.loading != "borehole_pressure":
+        return []
+    if design.bench.charge_scaling == "equivalent_cavity":
+        return []
+    s0 = res.refinement.spacing if res.refinement is not None else res.spacing
+    narrow = [h.name or f"holes[{i}]" for i, h in enumerate(design.holes) if h.diameter < s0]
+    if not narrow:
+        return []
+    return [
+        f"{', '.join(narrow)}: the hole is narrower than the {s0 * 1e3:.0f} mm particles; "
+        "at its own width most of the products' work goes into artificial viscosity: "
+        "set bench.charge_scaling = 'equivalent_cavity' (docs/assembly.md) or refine "
+        "round the hole"
+    ]
+
+
 def warnings(est: dict) -> list[str]:
     """Warnings for an estimate that fits but is long."""
     if est["run_time_s"] > LONG_RUN_S:

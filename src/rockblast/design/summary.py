@@ -144,7 +144,7 @@ def blast_summary(design, preset: str = "default") -> dict:
         )
     res = design.resolution
     est = resources.estimate(design)
-    warnings += resources.warnings(est)
+    warnings += resources.warnings(est) + resources.hole_warnings(design)
     warnings += _plausibility(design)
     out = {
         "design": design.name,
