@@ -436,3 +436,30 @@ def test_face_results_give_the_end_velocity_and_the_plateau_flag():
     assert rows["fragment_2"]["plateau_found"] is True
     assert rows["fragment_2"]["velocity_m_s"] == pytest.approx(12.0, rel=1e-3)
     assert rows["fragment_2"]["end_velocity_m_s"] == pytest.approx(12.0, rel=1e-6)
+
+
+def test_a_3d_section_keeps_the_one_layer_at_the_plane(tmp_path):
+    """A 3D snapshot of a lattice with 0.4 m cells, layers at z = 0.2, 0.6, 1.0 m, and a
+    sliver layer of 0.1 m cells at z = 0.05 m (a half hole's core): the section at z = 0
+    keeps the sliver and the first full layer (within 0.75 of each one's own size) and
+    draws; a 2D snapshot is left as it is."""
+    from rockblast.report.figures import plot_maps, section_layer
+
+    xy = np.array([[x, y] for x in np.arange(0.2, 4.0, 0.4) for y in np.arange(0.2, 4.0, 0.4)])
+    layers = [(0.05, 0.1), (0.2, 0.4), (0.6, 0.4), (1.0, 0.4)]
+    x = np.vstack([np.c_[xy, np.full(len(xy), z)] for z, _ in layers])
+    vol = np.concatenate([np.full(len(xy), 0.4 * 0.4 * s) for _, s in layers])
+    snap = {
+        "time": 0.01,
+        "x": x,
+        "v": np.ones_like(x),
+        "mass": 2700.0 * vol,
+        "rho": np.full(len(x), 2700.0),
+        "damage": np.zeros(len(x)),
+    }
+    cut = section_layer(snap, 0.0)
+    assert sorted(set(np.round(cut["x"][:, 2], 6))) == [0.05, 0.2]
+    assert len(cut["mass"]) == len(cut["x"]) == 2 * len(xy) and cut["time"] == 0.01
+    assert section_layer({"x": xy, "time": 0.0}, 0.0)["x"] is xy
+    plot_maps([snap], tmp_path / "m.png", z_section=0.0)
+    assert (tmp_path / "m.png").stat().st_size > 5000

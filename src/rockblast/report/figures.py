@@ -179,6 +179,20 @@ def _subset(n, max_points, seed=0):
     return np.sort(np.random.default_rng(seed).choice(n, max_points, replace=False))
 
 
+def section_layer(snap: dict, z: float) -> dict:
+    """The snapshot restricted to its particles within 0.75 spacing of the plane z (3D;
+    a 2D snapshot is returned as it is)."""
+    x = np.asarray(snap["x"], float)
+    if x.shape[1] < 3:
+        return snap
+    keep = np.abs(x[:, 2] - z) <= 0.75 * particle_spacing(snap, 0.0, dim=3)
+    n = x.shape[0]
+    return {
+        k: (np.asarray(v)[keep] if isinstance(v, np.ndarray | list) and len(v) == n else v)
+        for k, v in snap.items()
+    }
+
+
 def plot_maps(
     snapshots,
     path=None,
@@ -186,11 +200,16 @@ def plot_maps(
     limits=None,
     max_points=MAX_POINTS,
     title=None,
+    z_section=None,
 ):
     """Particle positions coloured by ``fields`` (columns) at each snapshot (rows), equal
     aspect. ``snapshots``: dicts as :func:`rockblast.io.hdf5.read_snapshot` returns.
     Speed colours run to the 99th percentile over all panels (the detonation products'
-    peak would otherwise wash the rock out); damage 0…1."""
+    peak would otherwise wash the rock out); damage 0…1. ``z_section`` (3D): only the
+    particles of the layer nearest the plane z = z_section (within 0.75 of their spacing,
+    which holds one lattice layer), a section instead of the x–y projection of all."""
+    if z_section is not None:
+        snapshots = [section_layer(s, z_section) for s in snapshots]
     fields = [f for f in fields if all(snapshot_field(s, f) is not None for s in snapshots)]
     fig, axes = new_figure((5.2 * len(fields), 3.2 * len(snapshots)), len(snapshots), len(fields))
     x_all = np.concatenate([np.asarray(s["x"])[:, :2] for s in snapshots])
@@ -207,7 +226,8 @@ def plot_maps(
             ax.set_ylim(lo[1], hi[1])
             ax.set_aspect("equal")
             # a subset draws each particle larger so that the rock still looks continuous
-            sp = particle_spacing(s, (hi[0] - lo[0]) / 300)[sel] * np.sqrt(len(x) / sel.size)
+            dim = np.asarray(s["x"]).shape[1]
+            sp = particle_spacing(s, (hi[0] - lo[0]) / 300, dim)[sel] * np.sqrt(len(x) / sel.size)
             sc = ax.scatter(
                 x[sel, 0],
                 x[sel, 1],

@@ -30,6 +30,7 @@ FIGURES = (
     "velocity_history",
     "face_profiles",
     "maps",
+    "maps_section",
     "distribution",
     "trajectories",
     "landing_plan",
@@ -436,12 +437,12 @@ def write_report(
     lines += ["## Fields, fragments, throw and flyrock", "", *_ballistics(summary, design)]
     lines += fragmentation_lines(summary)
     flight = load_flight(folder)
+    times_of_maps = map_times if map_times is not None else ref.map_times_s if ref else ()
+    three_d = design is not None and design.dimension == 3
     figure(
         "maps",
-        "Velocity magnitude and damage maps",
-        lambda p: _maps(
-            folder, map_times if map_times is not None else ref.map_times_s if ref else (), p, tag
-        ),
+        "Velocity magnitude and damage maps" + (" (all particles, on x-y)" if three_d else ""),
+        lambda p: _maps(folder, times_of_maps, p, tag),
     )
     figure(
         "distribution",
@@ -450,6 +451,13 @@ def write_report(
             flight, kuz_ram or summary.get("kuz_ram"), _resolution(summary, design)[1], p, tag
         ),
     )
+    if three_d and design.holes:
+        z_hole = float(design.holes[0].collar[2])
+        figure(
+            "maps_section",
+            f"Velocity magnitude and damage in the section z = {z_hole:g} m (the first hole's)",
+            lambda p: _maps(folder, times_of_maps, p, tag, z_section=z_hole),
+        )
     figure("trajectories", "Flyrock trajectories", lambda p: _trajectories(flight, p, tag, design))
     if flight is not None and "end_z" in flight:  # a 3D run
         figure("landing_plan", "Landing points in plan", lambda p: _plan(flight, p, tag, design))
@@ -504,11 +512,13 @@ def _face_profiles(summary, bench_height, path, tag=""):
     return True
 
 
-def _maps(folder, times, path, tag=""):
+def _maps(folder, times, path, tag="", z_section=None):
     snaps = _map_snapshots(folder, times)
     if not snaps:
         return False
-    fg.plot_maps(snaps, path, title=tag)
+    if z_section is not None:
+        tag = f"{tag}, section z = {z_section:g} m" if tag else f"section z = {z_section:g} m"
+    fg.plot_maps(snaps, path, title=tag, z_section=z_section)
     return True
 
 
