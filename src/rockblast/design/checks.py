@@ -105,23 +105,17 @@ def _charge_scaling(d) -> list[InputError]:
                 "about 4S/(πd) times the row's charge)",
             )
         ]
-    if d.dimension == 2 and b.charge_scaling == "equivalent_cavity":
-        return [
-            InputError(
-                "bench.charge_scaling",
-                b.charge_scaling,
-                "applies to 3D designs (a 2D section dilutes its charge with 'equivalent_energy')",
-            )
-        ]
-    if d.dimension == 3 and b.charge_scaling == "equivalent_energy":
-        return [
-            InputError(
-                "bench.charge_scaling",
-                b.charge_scaling,
-                "applies to 2D plane-strain sections (a 3D design models the holes themselves)",
-            )
-        ]
-    return []
+    wrong = _SCALING_ELSEWHERE.get((d.dimension, b.charge_scaling))
+    return [] if wrong is None else [InputError("bench.charge_scaling", b.charge_scaling, wrong)]
+
+
+# a charge scaling of the other dimension: why it does not apply
+_SCALING_ELSEWHERE = {
+    (2, "equivalent_cavity"): "applies to 3D designs (a 2D section dilutes its charge with "
+    "'equivalent_energy')",
+    (3, "equivalent_energy"): "applies to 2D plane-strain sections (a 3D design models the "
+    "holes themselves)",
+}
 
 
 def _holes(d) -> list[InputError]:
