@@ -121,6 +121,32 @@ def test_oblique_impact_in_the_sticking_regime_reverses_the_contact_slip(vt):
     assert e["total"] == pytest.approx(ke0, rel=2e-3)
 
 
+def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
+    """A sphere rolling on the floor against a rolling moment at its limit μ_r R* f_n (Ai
+    et al. 2011 model C; R* = r on a wall, f_n = mg): m a = F, I α = −F r − μ_r r m g and
+    a = α r give a = −μ_r g/(1 + I/(m r²)) = −(5/7) μ_r g for a solid sphere; it stops at
+    v₀/a and stays, rocking on the elastic moment (below 1 % of v₀ after 0.1 s); the
+    books keep the start's energy."""
+    mur, kn, g = 0.1, 1e5, 9.81
+    st = spheres([[0.0, 0.0, 0.0]], R, RHO, v=[[1.0, 0.0, 0.0]], w=[[0.0, 1.0 / R, 0.0]])
+    st.x[0, 2] = R - st.mass[0] * g / kn  # at rest on its overlap
+    s = SphereSystem(st, ContactParams(kn=kn, restitution=0.5, friction=0.5, rolling=mur), floor())
+    e0, dt = s.energies()["total"], s.stable_dt()
+    a = 5 / 7 * mur * g
+    t_stop = 1.0 / a
+    t, u = [], []
+    while s.time < t_stop + 0.3:
+        s.step(dt)
+        t.append(s.time)
+        u.append(st.v[0, 0])
+    t, u = np.array(t), np.array(u)
+    rolling = (t > 0.05) & (u > 0.2) & (t < t_stop - 0.05)
+    assert -np.polyfit(t[rolling], u[rolling], 1)[0] == pytest.approx(a, rel=0.01)
+    assert np.all(np.abs(u[t > t_stop + 0.1]) < 0.01)  # rocking on the elastic moment
+    assert s.energies()["total"] == pytest.approx(e0, rel=1e-3)
+    assert s.energies()["friction"] > 0.9 * 0.5 * st.mass[0] * 1.4  # the rolling work
+
+
 # ------------------------------------------------------------------ books, momentum
 def _cloud(seed, n_side=4, spacing=0.1, spin=5.0):
     rng = np.random.default_rng(seed)
@@ -130,15 +156,15 @@ def _cloud(seed, n_side=4, spacing=0.1, spin=5.0):
     return spheres(x, r, RHO, v=rng.normal(0.0, 0.5, x.shape), w=rng.normal(0.0, spin, x.shape))
 
 
-def test_energy_books_of_an_assembly_settling_in_a_box_close():
+@pytest.mark.parametrize("rolling", [0.0, 0.1])
+def test_energy_books_of_an_assembly_settling_in_a_box_close(rolling):
     """64 spheres dropped spinning into a box (floor and four sides), e = 0.5, μ = 0.5,
-    1.5 s: kinetic + potential + springs + dashpot work + friction work stays at its start
-    within 1 % of the energy dissipated (measured 0.23 % at dt = t_c/25), and the heap has
-    come to rest."""
+    rolling resistance μ_r = 0 or 0.1, 1.5 s: kinetic + potential + springs + dashpot work
+    + friction and rolling work stays at its start within 1 % of the energy dissipated
+    (measured 0.23 % and 0.21 % at dt = t_c/25), and the heap has come to rest."""
     st = _cloud(0)
-    s = SphereSystem(
-        st, ContactParams(kn=1e5, restitution=0.5, friction=0.5), box([0, 0, 0], [0.42, 0.42, 2.0])
-    )
+    p = ContactParams(kn=1e5, restitution=0.5, friction=0.5, rolling=rolling)
+    s = SphereSystem(st, p, box([0, 0, 0], [0.42, 0.42, 2.0]))
     dt = s.stable_dt()
     e0, worst = s.energies()["total"], 0.0
     for k in range(int(1.5 / dt)):
@@ -154,12 +180,14 @@ def test_energy_books_of_an_assembly_settling_in_a_box_close():
 
 
 def test_free_collision_conserves_linear_and_angular_momentum_to_round_off():
-    """27 spheres flying into each other without gravity or walls, friction and dashpots
-    on: Σ m v and Σ (x × m v + I ω) keep their values to round-off (the pair's forces are
-    equal and opposite and act at one point, rockblast.dem.sphere_kernels)."""
+    """27 spheres flying into each other without gravity or walls, friction, rolling
+    resistance and dashpots on: Σ m v and Σ (x × m v + I ω) keep their values to round-off
+    (the pair's forces are equal and opposite and act at one point, the rolling moments
+    ±M; rockblast.dem.sphere_kernels)."""
     st = _cloud(1, n_side=3, spacing=0.085, spin=20.0)
     st.v[:] -= (st.x - st.x.mean(axis=0)) * 5.0  # converging
-    s = SphereSystem(st, ContactParams(kn=1e5, restitution=0.5, friction=0.4), gravity=NOG)
+    p = ContactParams(kn=1e5, restitution=0.5, friction=0.4, rolling=0.1)
+    s = SphereSystem(st, p, gravity=NOG)
     p0, l0 = s.momentum(), s.angular_momentum()
     scale_p = np.sum(st.mass * np.linalg.norm(st.v, axis=1))
     scale_l = np.sum(st.mass * np.linalg.norm(np.cross(st.x, st.v), axis=1))
@@ -205,69 +233,49 @@ def _agree(a, b):
 
 
 def test_search_and_contact_forces_agree_with_the_numpy_twins():
-    """300 random spheres (some fixed, some inactive, two contact groups), half of the
-    contacts with an old spring (not in the tangent plane: the projection), drift and
+    """300 random spheres (some fixed, some not rotating, some inactive, two contact groups
+    with rolling resistance), half of the contacts with an old spring and rolling moment
+    (not in the tangent plane: the projection; some beyond their limits), drift and
     force-time velocities different: the cell search equals the brute force, the pair and
-    plane forces, torques, dashpot shares, springs and energies the twins' to 1e-10."""
+    plane forces, torques, dashpot shares, histories and energies the twins' to 1e-10."""
     rng = np.random.default_rng(3)
     n = 300
     r = rng.uniform(0.05, 0.15, n)
     x = rng.uniform(0.0, 1.5, (n, 3))
     v, w = rng.normal(0, 2, (n, 3)), rng.normal(0, 10, (n, 3))
     vh, wh = v + rng.normal(0, 0.1, (n, 3)), w + rng.normal(0, 1, (n, 3))
-    inv_m = 1.0 / (RHO * 4 / 3 * np.pi * r**3)
-    inv_m[:5] = 0.0
+    m = RHO * 4 / 3 * np.pi * r**3
+    inv_m, inv_i = 1.0 / m, 2.5 / (m * r**2)
+    inv_m[:5], inv_i[:5] = 0.0, 0.0
+    inv_i[5:10] = 0.0
     active = (rng.uniform(size=n) > 0.1).astype(np.uint8)
-    par = pair_table(
-        [
-            ContactParams(kn=1e7, restitution=0.4, friction=0.5),
-            ContactParams(kn=2e6, restitution=0.4, friction=0.1, kt_ratio=0.5),
-        ]
-    )
-    group, dt = np.arange(n) % 2, 1e-5
+    hard = ContactParams(kn=1e7, restitution=0.4, friction=0.5, rolling=0.2)
+    soft = ContactParams(kn=2e6, restitution=0.4, friction=0.1, kt_ratio=0.5, rolling=0.1)
+    par, group, dt = pair_table([hard, soft]), np.arange(n) % 2, 1e-5
     keys = nb.find_pairs(x, r, active, nb.cell_size(r))
     np.testing.assert_array_equal(keys, ref.find_pairs(x, r, active))
     planes = box([0, 0, 0], [1.5, 1.5, 1.5])
     pk = nb.find_plane_contacts(x, r, active, planes.point, planes.normal)
     np.testing.assert_array_equal(pk, ref.find_plane_contacts(x, r, active, planes))
     assert keys.size > 200 and pk.size > 50
+    body = (x, v, w, vh, wh, r, inv_m, inv_i)
     for kind, kk in (("pairs", keys), ("planes", pk)):
         old = np.sort(rng.choice(kk, kk.size // 2, replace=False))
-        oxi = rng.normal(0, 1e-3, (old.size, 3))
+        oh = np.hstack([rng.normal(0, 1e-3, (old.size, 3)), rng.normal(0, 50.0, (old.size, 3))])
         f, tq, fd, td = (np.zeros((n, 3)) for _ in range(4))
         en = np.zeros(2)
+        out = (f, tq, fd, td, en)
         if kind == "pairs":
-            xi = nb.pair_forces(
-                x, v, w, vh, wh, r, inv_m, kk, old, oxi, par, group, dt, f, tq, fd, td, en
-            )
-            want = ref.pair_forces(x, v, w, vh, wh, r, inv_m, kk, old, oxi, par, group, dt)
+            hist = nb.pair_forces(*body, kk, old, oh, par, group, dt, *out)
+            want = ref.pair_forces(*body, kk, old, oh, par, group, dt)
         else:
-            xi = nb.plane_forces(
-                x,
-                v,
-                w,
-                vh,
-                wh,
-                r,
-                inv_m,
-                planes.point,
-                planes.normal,
-                kk,
-                old,
-                oxi,
-                par,
-                group,
-                dt,
-                f,
-                tq,
-                fd,
-                td,
-                en,
-            )
-            want = ref.plane_forces(x, v, w, vh, wh, r, inv_m, planes, kk, old, oxi, par, group, dt)
-        for got, exp in zip((f, tq, fd, td, xi, en), want, strict=True):
+            pl = (planes.point, planes.normal)
+            hist = nb.plane_forces(*body, *pl, kk, old, oh, par, group, dt, *out)
+            want = ref.plane_forces(*body, planes, kk, old, oh, par, group, dt)
+        for got, exp in zip((f, tq, fd, td, hist, en), want, strict=True):
             _agree(got, exp)
         assert np.abs(tq).max() > 0 and np.abs(fd).max() > 0 and en[0] != 0
+        assert np.abs(hist[:, 3:]).max() > 0  # rolling moments there
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, 1e300])
@@ -297,7 +305,7 @@ idx = np.stack(np.meshgrid(*[np.arange(6)] * 3, indexing="ij"), -1).reshape(-1, 
 x = idx * 0.0199 + 0.0101  # neighbours overlap a little, the bottom layer on the floor
 st = spheres(x, rng.uniform(0.0099, 0.01005, len(x)), 2600.0, v=rng.normal(0, 0.05, x.shape),
              w=rng.normal(0, 5.0, x.shape))
-base = SphereSystem(st, ContactParams(kn=1e4, restitution=0.5, friction=0.5),
+base = SphereSystem(st, ContactParams(kn=1e4, restitution=0.5, friction=0.5, rolling=0.1),
                     box([0, 0, 0], [0.15, 0.15, 0.3]))
 res = []
 for nt in (1, 2):
@@ -312,7 +320,7 @@ for nt in (1, 2):
 a, b = res[0][0], res[1][0]
 same = (all(np.array_equal(getattr(a.state, k), getattr(b.state, k)) for k in ("x", "v", "w"))
         and all(np.array_equal(getattr(a, k), getattr(b, k))
-                for k in ("pairs", "pair_xi", "plane_keys", "plane_xi", "fd", "td", "acc"))
+                for k in ("pairs", "pair_hist", "plane_keys", "plane_hist", "fd", "td", "acc"))
         and a.energies() == b.energies())
 print(json.dumps({"same": same, "contacts": int(a.pairs.size), "opened": res[0][1]}))
 """
@@ -346,12 +354,6 @@ def test_results_do_not_depend_on_the_thread_count():
         (lambda: spheres([[0, 0, 0]], 0.1, RHO, group=[-1]), "group"),
         (lambda: Planes([[0, 0, 0]], [[0, 0, 0]]), "planes.normal"),
         (lambda: box([0, 0, 0], [1, 0, 1]), "box"),
-        (
-            lambda: SphereSystem(
-                spheres([[0, 0, 0]], 0.1, RHO), ContactParams(kn=1e5, rolling=0.1)
-            ),
-            "groups[0].rolling",
-        ),
         (
             lambda: SphereSystem(spheres([[0, 0, 0]], 0.1, RHO, group=[1]), ContactParams(kn=1e5)),
             "group",

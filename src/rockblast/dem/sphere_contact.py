@@ -63,6 +63,29 @@ def tangential_force3(hx, hy, hz, ux, uy, uz, vx, vy, vz, kt, ct, mu, fn):
     return fx, fy, fz, nx_, ny_, nz_, work, -(1.0 - slip) * ct
 
 
+def rolling_torque3(mx, my, mz, dx, dy, dz, wx, wy, wz, kr, cr, mu_r, r_eff, fn):
+    """Elastic–plastic rolling resistance in 3D: Ai, Chen, Rotter & Ooi 2011 (Powder
+    Technology 206:269–282) model C with the moment a vector in the tangent plane (the old
+    one projected as ξ is, :func:`project_history`): M_trial = M − k_r Δθ_r (Δθ_r the
+    step's relative rolling rotation, the tangent-plane part of (ω_i − ω_j)½ dt), limited
+    by |M| ≤ μ_r R* max(f_n, 0), plus the dashpot M_d = −C_r ω_r while not at the limit.
+    Plastic work ½(M_trial − M')·(M⁰ + M')/k_r (the friction formula; 2D's
+    rockblast.dem.contact.rolling_torque books |M'|·|M_trial − M'|/k_r, the same in steady
+    rolling). Returns (torque on body i (3), new M (3), plastic work, dashpot factor d: the
+    dashpot part is d·ω_r). ASSUMED: no twisting resistance (the normal part of ω_i − ω_j
+    is free)."""
+    tx, ty, tz = mx - kr * dx, my - kr * dy, mz - kr * dz
+    limit = mu_r * r_eff * np.maximum(fn, 0.0)
+    mag = np.sqrt(tx * tx + ty * ty + tz * tz)
+    ratio = np.minimum(1.0, limit / np.maximum(mag, TINY))
+    full = (ratio < 1.0) * 1.0
+    nx_, ny_, nz_ = tx * ratio, ty * ratio, tz * ratio
+    dot = (tx - nx_) * (mx + nx_) + (ty - ny_) * (my + ny_) + (tz - nz_) * (mz + nz_)
+    work = full * 0.5 * dot / np.maximum(kr, TINY)
+    d = -(1.0 - full) * cr
+    return nx_ + d * wx, ny_ + d * wy, nz_ + d * wz, nx_, ny_, nz_, work, d
+
+
 def cross(ax, ay, az, bx, by, bz):
     """a × b by components."""
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
@@ -70,4 +93,5 @@ def cross(ax, ay, az, bx, by, bz):
 
 project_history_nb = njit(cache=True)(project_history)
 tangential_force3_nb = njit(cache=True)(tangential_force3)
+rolling_torque3_nb = njit(cache=True)(rolling_torque3)
 cross_nb = njit(cache=True)(cross)

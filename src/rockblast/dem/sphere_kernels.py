@@ -12,14 +12,17 @@ torques the moments of the forces about the centres, τ_i = (−a_i n) × F = �
 are conserved exactly. A plane contact is the same with body j fixed, the contact point on
 the plane, a_i = r_i − δ.
 
-Contacts carry the tangential spring ξ (3,) under a key: i·n + j for pairs (i < j), i·n_w + w
+Contacts carry their history, the tangential spring ξ and the rolling moment M_k (a row of
+6: ξ, M_k), under a key: i·n + j for pairs (i < j), i·n_w + w
 for planes; keys are sorted, the previous step's spring found by binary search; a contact
 that opened loses it. The pair contacts are computed in parallel (``prange``), each into
 its own row, and added onto the spheres serially in key order, so that the results do not
 depend on the number of threads (bit for bit; tested). ``par`` is the (G, G, 7) contact
-table of rockblast.dem.state.pair_table (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r; rolling
-resistance is not implemented in 3D); ``en`` accumulates [0] the friction work and [1] the
-stored spring energy; ``fd``, ``td`` receive the dashpots' share of forces and torques.
+table of rockblast.dem.state.pair_table (k_n, k_t, e, c_t/c_n, μ, μ_r, η_r); the rolling
+resistance (rockblast.dem.sphere_contact.rolling_torque3) uses R* = r_i r_j/(r_i + r_j)
+(r_i on a plane) and I_r = 1/(1/(I_i + m_i r_i²) + 1/(I_j + m_j r_j²)) as the 2D kernels;
+``en`` accumulates [0] the friction and rolling work and [1] the stored spring energy;
+``fd``, ``td`` receive the dashpots' share of forces and torques.
 """
 
 from __future__ import annotations
@@ -28,9 +31,19 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from rockblast.dem.contact import damping_from_restitution_nb, normal_force_nb
-from rockblast.dem.kernels import CT, KN, KT, MU, E, _lower
-from rockblast.dem.sphere_contact import cross_nb, project_history_nb, tangential_force3_nb
+from rockblast.dem.contact import (
+    damping_from_restitution_nb,
+    normal_force_nb,
+    rolling_damping_nb,
+    rolling_stiffness_nb,
+)
+from rockblast.dem.kernels import CT, ETAR, KN, KT, MU, MUR, E, _inertia_term, _lower
+from rockblast.dem.sphere_contact import (
+    cross_nb,
+    project_history_nb,
+    rolling_torque3_nb,
+    tangential_force3_nb,
+)
 
 numba.get_num_threads()  # start the thread pool (rockblast.dem.kernels' note)
 
@@ -127,11 +140,12 @@ def cell_size(r) -> float:
 
 
 @njit(cache=True)
-def _history(old_keys, old_xi, key):
+def _history(old_keys, old_h, key):
+    """The old history row (6,) of ``key``, zeros for a new contact."""
     s = _lower(old_keys, key)
     if s < old_keys.size and old_keys[s] == key:
-        return old_xi[s, 0], old_xi[s, 1], old_xi[s, 2]
-    return 0.0, 0.0, 0.0
+        return old_h[s].copy()
+    return np.zeros(6)
 
 
 @njit(cache=True)
@@ -144,14 +158,45 @@ def _tangent(n_, vrel, s_):
 
 
 @njit(cache=True)
-def _contact(n_, delta, vrel, s_, hrel, hs, ai, aj, m_eff, h, p, dt, row, xi):
-    """One contact (module docstring): its row and new spring ``xi`` (3,). ``vrel``,
-    ``s_`` = a_i ω_i + a_j ω_j with the velocities at the force time (the dashpots),
-    ``hrel``, ``hs`` with the step's drift velocities (the spring's increment,
-    rockblast.dem.sphere_contact); ``h`` the old spring, ``p`` the contact's table row."""
+def _in_plane(n_, a):
+    """The tangent-plane part a − (a·n)n (3 components)."""
+    d = a[0] * n_[0] + a[1] * n_[1] + a[2] * n_[2]
+    return a[0] - d * n_[0], a[1] - d * n_[1], a[2] - d * n_[2]
+
+
+@njit(cache=True)
+def _rolling(n_, fn, wr, whr, i_r, r_eff, h, p, dt, row, hist):
+    """Rolling resistance of one contact, added to its row (torque +M on i, −M on j)."""
+    if p[MUR] <= 0.0 or i_r <= 0.0:
+        return
+    kr = rolling_stiffness_nb(p[KN], p[MUR], r_eff)
+    cr = rolling_damping_nb(p[ETAR], kr, i_r)
+    mx, my, mz = project_history_nb(h[3], h[4], h[5], n_[0], n_[1], n_[2])
+    wx, wy, wz = _in_plane(n_, wr)
+    dx, dy, dz = _in_plane(n_, whr)
+    out = rolling_torque3_nb(mx, my, mz, dx * dt, dy * dt, dz * dt, wx, wy, wz, kr, cr,
+                             p[MUR], r_eff, fn)  # fmt: skip
+    d = out[7]
+    wv = (wx, wy, wz)
+    for k in range(3):
+        row[_TI + k] += out[k]
+        row[_TJ + k] -= out[k]
+        row[_DI + k] += d * wv[k]
+        row[_DJ + k] -= d * wv[k]
+        hist[3 + k] = out[3 + k]
+    row[_SLIP] += out[6]
+    row[_STORED] += 0.5 * (out[3] * out[3] + out[4] * out[4] + out[5] * out[5]) / kr
+
+
+@njit(cache=True)
+def _contact(n_, delta, vel, half, ai, aj, m_eff, i_r, r_eff, h, p, dt, row, hist):
+    """One contact (module docstring): its row and new history ``hist`` (6,). ``vel``,
+    ``half``: (v_i − v_j, a_i ω_i + a_j ω_j, ω_i − ω_j) with the velocities at the force
+    time (the dashpots) and with the step's drift velocities (the springs' increments,
+    rockblast.dem.sphere_contact); ``h`` the old history, ``p`` the contact's table row."""
     nx, ny, nz = n_[0], n_[1], n_[2]
-    vn, vtx, vty, vtz = _tangent(n_, vrel, s_)
-    _, ux, uy, uz = _tangent(n_, hrel, hs)
+    vn, vtx, vty, vtz = _tangent(n_, vel[0], vel[1])
+    _, ux, uy, uz = _tangent(n_, half[0], half[1])
     cn = damping_from_restitution_nb(p[E], m_eff, p[KN])
     fn, dn = normal_force_nb(delta, vn, p[KN], cn)
     hx, hy, hz = project_history_nb(h[0], h[1], h[2], nx, ny, nz)
@@ -161,7 +206,6 @@ def _contact(n_, delta, vrel, s_, hrel, hs, ai, aj, m_eff, h, p, dt, row, xi):
     ft = (out[0], out[1], out[2])
     d = out[7]
     fdt = (d * vtx, d * vty, d * vtz)
-    xi[0], xi[1], xi[2] = out[3], out[4], out[5]
     tq = cross_nb(nx, ny, nz, ft[0], ft[1], ft[2])
     tqd = cross_nb(nx, ny, nz, fdt[0], fdt[1], fdt[2])
     for k in range(3):
@@ -171,22 +215,26 @@ def _contact(n_, delta, vrel, s_, hrel, hs, ai, aj, m_eff, h, p, dt, row, xi):
         row[_TJ + k] = -aj * tq[k]
         row[_DI + k] = -ai * tqd[k]
         row[_DJ + k] = -aj * tqd[k]
+        hist[k] = out[3 + k]
+        hist[3 + k] = 0.0
     row[_SLIP] = out[6]
     row[_STORED] = 0.5 * p[KN] * delta * delta + 0.5 * p[KT] * (
         out[3] * out[3] + out[4] * out[4] + out[5] * out[5]
     )
+    _rolling(n_, fn, vel[2], half[2], i_r, r_eff, h, p, dt, row, hist)
 
 
 @njit(cache=True, parallel=True)
-def _pair_rows(x, v, w, vh, wh, r, inv_m, keys, old_keys, old_xi, par, group, dt, rows, live, xi):
-    """Per pair contact, in parallel: its row and new spring; ``live`` 0 for two fixed
+def _pair_rows(x, v, w, vh, wh, r, inv_m, inv_i, keys, old_keys, old_h, par, group, dt, rows,
+               live, hist):  # fmt: skip
+    """Per pair contact, in parallel: its row and new history; ``live`` 0 for two fixed
     spheres (no force, no history). Each contact writes only its own row."""
     n = x.shape[0]
     for c in prange(keys.size):
         i, j = keys[c] // n, keys[c] % n
         im = inv_m[i] + inv_m[j]
         rows[c, :] = 0.0
-        xi[c, :] = 0.0
+        hist[c, :] = 0.0
         if im == 0.0:
             live[c] = 0
             continue
@@ -195,38 +243,27 @@ def _pair_rows(x, v, w, vh, wh, r, inv_m, keys, old_keys, old_xi, par, group, dt
         dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         delta = r[i] + r[j] - dist
         ai, aj = r[i] - 0.5 * delta, r[j] - 0.5 * delta
-        h = np.array(_history(old_keys, old_xi, keys[c]))
-        _contact(
-            d / dist,
-            delta,
-            v[i] - v[j],
-            ai * w[i] + aj * w[j],
-            vh[i] - vh[j],
-            ai * wh[i] + aj * wh[j],
-            ai,
-            aj,
-            1.0 / im,
-            h,
-            par[group[i], group[j]],
-            dt,
-            rows[c],
-            xi[c],
-        )
+        ti = _inertia_term(inv_m[i], inv_i[i], r[i]) + _inertia_term(inv_m[j], inv_i[j], r[j])
+        vel = (v[i] - v[j], ai * w[i] + aj * w[j], w[i] - w[j])
+        half = (vh[i] - vh[j], ai * wh[i] + aj * wh[j], wh[i] - wh[j])
+        _contact(d / dist, delta, vel, half, ai, aj, 1.0 / im, 1.0 / ti if ti > 0.0 else 0.0,
+                 r[i] * r[j] / (r[i] + r[j]), _history(old_keys, old_h, keys[c]),
+                 par[group[i], group[j]], dt, rows[c], hist[c])  # fmt: skip
 
 
 @njit(cache=True)
-def pair_forces(
-    x, v, w, vh, wh, r, inv_m, keys, old_keys, old_xi, par, group, dt, f, tq, fd, td, en
-):
+def pair_forces(x, v, w, vh, wh, r, inv_m, inv_i, keys, old_keys, old_h, par, group, dt, f, tq,
+                fd, td, en):  # fmt: skip
     """Add the forces ``f`` (n, 3), torques ``tq`` (n, 3) and their dashpot shares of the
-    pair contacts ``keys``; returns their new springs (k, 3). ``v``, ``w``: velocities at
+    pair contacts ``keys``; returns their new history (k, 6). ``v``, ``w``: velocities at
     the force time; ``vh``, ``wh``: the step's drift velocities (the springs' increments).
     Rows in parallel, added serially in key order (bit-identical for any thread count)."""
     n, nk = x.shape[0], keys.size
     rows = np.empty((nk, _NCOL))
     live = np.empty(nk, np.uint8)
-    xi = np.empty((nk, 3))
-    _pair_rows(x, v, w, vh, wh, r, inv_m, keys, old_keys, old_xi, par, group, dt, rows, live, xi)
+    hist = np.empty((nk, 6))
+    _pair_rows(x, v, w, vh, wh, r, inv_m, inv_i, keys, old_keys, old_h, par, group, dt, rows,
+               live, hist)  # fmt: skip
     for c in range(nk):
         if not live[c]:
             continue
@@ -242,7 +279,7 @@ def pair_forces(
             tq[j, k] += rows[c, _TJ + k]
             td[i, k] += rows[c, _DI + k]
             td[j, k] += rows[c, _DJ + k]
-    return xi
+    return hist
 
 
 @njit(cache=True)
@@ -266,33 +303,14 @@ def find_plane_contacts(x, r, active, point, normal):
 
 
 @njit(cache=True)
-def plane_forces(
-    x,
-    v,
-    w,
-    vh,
-    wh,
-    r,
-    inv_m,
-    point,
-    normal,
-    keys,
-    old_keys,
-    old_xi,
-    par,
-    group,
-    dt,
-    f,
-    tq,
-    fd,
-    td,
-    en,
-):
+def plane_forces(x, v, w, vh, wh, r, inv_m, inv_i, point, normal, keys, old_keys, old_h, par,
+                 group, dt, f, tq, fd, td, en):  # fmt: skip
     """Add the forces and torques of the plane contacts ``keys`` (serially, in key order);
-    returns the new springs. Each sphere's own row of the table, par[g_i, g_i]."""
+    returns the new history (k, 6). Each sphere's own row of the table, par[g_i, g_i]."""
     nw = point.shape[0]
-    xi = np.zeros((keys.size, 3))
+    hist = np.zeros((keys.size, 6))
     row = np.empty(_NCOL)
+    zero = np.zeros(3)
     for c in range(keys.size):
         i, k = keys[c] // nw, keys[c] % nw
         if inv_m[i] == 0.0:
@@ -301,24 +319,13 @@ def plane_forces(
         for d in range(3):
             s += normal[k, d] * (x[i, d] - point[k, d])
         delta = r[i] - s
-        h = np.array(_history(old_keys, old_xi, keys[c]))
         a = r[i] - delta
-        _contact(
-            normal[k],
-            delta,
-            v[i],
-            a * w[i],
-            vh[i],
-            a * wh[i],
-            a,
-            0.0,
-            1.0 / inv_m[i],
-            h,
-            par[group[i], group[i]],
-            dt,
-            row,
-            xi[c],
-        )
+        ti = _inertia_term(inv_m[i], inv_i[i], r[i])
+        vel = (v[i], a * w[i], w[i] + zero)
+        half = (vh[i], a * wh[i], wh[i] + zero)
+        _contact(normal[k], delta, vel, half, a, 0.0, 1.0 / inv_m[i],
+                 1.0 / ti if ti > 0.0 else 0.0, r[i], _history(old_keys, old_h, keys[c]),
+                 par[group[i], group[i]], dt, row, hist[c])  # fmt: skip
         en[0] += row[_SLIP]
         en[1] += row[_STORED]
         for d in range(3):
@@ -326,4 +333,4 @@ def plane_forces(
             fd[i, d] += row[_FD + d]
             tq[i, d] += row[_TI + d]
             td[i, d] += row[_DI + d]
-    return xi
+    return hist

@@ -9,9 +9,10 @@ inertia being isotropic). dt is a fraction (1/25 by default) of the contact time
 Computations 21:278–303).
 
 Energy books (``energies``): kinetic ½mv² + ½Iω², potential −m g·x of the free spheres,
-stored springs (½k_n δ² + ½k_t|ξ|²), the dashpots' work booked with the leapfrog's own
-product dt·½(F_dⁿ + F_dⁿ⁺¹)·½(vⁿ + vⁿ⁺¹) (and the same for torques), and the friction work
-of rockblast.dem.sphere_contact; their sum is constant up to the time-integration error.
+stored springs (½k_n δ² + ½k_t|ξ|² + ½|M_k|²/k_r), the dashpots' work booked with the
+leapfrog's own product dt·½(F_dⁿ + F_dⁿ⁺¹)·½(vⁿ + vⁿ⁺¹) (and the same for torques), and
+the friction and rolling work of rockblast.dem.sphere_contact; their sum is constant up
+to the time-integration error.
 """
 
 from __future__ import annotations
@@ -44,11 +45,6 @@ class SphereSystem:
     ):
         self.state = state
         self.groups = [params] if groups is None else list(groups)
-        for k, p in enumerate(self.groups):
-            if p.rolling > 0:
-                raise InputError(
-                    f"groups[{k}].rolling", p.rolling, "no rolling resistance in 3D yet"
-                )
         self._par = pair_table(self.groups)
         if int(state.group.max()) >= len(self.groups):
             raise InputError("group", int(state.group.max()), f"only {len(self.groups)} groups")
@@ -62,9 +58,10 @@ class SphereSystem:
         self._moving = ~state.fixed
         self._active = np.ones(state.n, np.uint8)
         self._cell = kern.cell_size(state.r)
-        zi, z3 = np.zeros(0, np.int64), np.zeros((0, 3))
-        self.pairs, self.pair_xi, self.plane_keys, self.plane_xi = zi, z3, zi, z3
-        self.dissipated = np.zeros(2)  # dashpots, friction (J)
+        # contact keys and history rows (ξ, M_k) (rockblast.dem.sphere_kernels)
+        zi, z6 = np.zeros(0, np.int64), np.zeros((0, 6))
+        self.pairs, self.pair_hist, self.plane_keys, self.plane_hist = zi, z6, zi, z6
+        self.dissipated = np.zeros(2)  # dashpots, friction and rolling (J)
         self.stored = 0.0
         n = state.n
         self.acc, self.alpha = np.zeros((n, 3)), np.zeros((n, 3))
@@ -98,52 +95,19 @@ class SphereSystem:
         w = s.w + lead * self.alpha * mv
         keys = kern.find_pairs(s.x, s.r, self._active, self._cell)
         vh, wh = s.v, s.w  # the drift velocities: the springs' increments
-        self.pair_xi = kern.pair_forces(
-            s.x,
-            v,
-            w,
-            vh,
-            wh,
-            s.r,
-            self._inv_m,
-            keys,
-            self.pairs,
-            self.pair_xi,
-            self._par,
-            s.group,
-            dt,
-            f,
-            tq,
-            fd,
-            td,
-            en,
+        body = (s.x, v, w, vh, wh, s.r, self._inv_m, self._inv_i)
+        out = (f, tq, fd, td, en)
+        self.pair_hist = kern.pair_forces(
+            *body, keys, self.pairs, self.pair_hist, self._par, s.group, dt, *out
         )
         self.pairs = keys
         if self.planes.n:
             p = self.planes
             pk = kern.find_plane_contacts(s.x, s.r, self._active, p.point, p.normal)
-            self.plane_xi = kern.plane_forces(
-                s.x,
-                v,
-                w,
-                vh,
-                wh,
-                s.r,
-                self._inv_m,
-                p.point,
-                p.normal,
-                pk,
-                self.plane_keys,
-                self.plane_xi,
-                self._par,
-                s.group,
-                dt,
-                f,
-                tq,
-                fd,
-                td,
-                en,
-            )
+            self.plane_hist = kern.plane_forces(
+                *body, p.point, p.normal, pk, self.plane_keys, self.plane_hist, self._par,
+                s.group, dt, *out,
+            )  # fmt: skip
             self.plane_keys = pk
         self.dissipated[1] += en[0]
         self.stored = float(en[1])
