@@ -121,6 +121,41 @@ def test_oblique_impact_in_the_sticking_regime_reverses_the_contact_slip(vt):
     assert e["total"] == pytest.approx(ke0, rel=2e-3)
 
 
+@pytest.mark.parametrize(("theta", "mu"), [(20.0, 0.5), (40.0, 0.1)])
+def test_sphere_on_a_skew_incline_rolls_or_slides_with_the_rigid_body_acceleration(theta, mu):
+    """A sphere released on a plane tilted by θ towards (1, 1, 0) (a normal off the axes):
+    for tan θ < (7/2) μ it rolls without slipping, a = (5/7) g sin θ, α r = a; beyond it
+    slides, a = g (sin θ − μ cos θ), α r = (5/2) μ g cos θ (rigid-body dynamics of a
+    solid sphere; any mechanics text); the books keep the start's energy."""
+    g, kn = 9.81, 1e6
+    th = math.radians(theta)
+    h, z = np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0), np.array([0.0, 0.0, 1.0])
+    n, down = math.cos(th) * z + math.sin(th) * h, math.cos(th) * h - math.sin(th) * z
+    st = spheres([[0.0, 0.0, 0.0]], R, RHO)
+    st.x[0] = (R - st.mass[0] * g * math.cos(th) / kn) * n  # at rest on its overlap
+    s = SphereSystem(
+        st, ContactParams(kn=kn, restitution=0.5, friction=mu), Planes([[0, 0, 0]], [n])
+    )
+    e0, dt, axis = s.energies()["total"], s.stable_dt(), np.cross(n, down)
+    t, u, om = [], [], []
+    while s.time < 0.5:
+        s.step(dt)
+        t.append(s.time)
+        u.append(st.v[0] @ down)
+        om.append(st.w[0] @ axis)
+    t, u, om = np.array(t), np.array(u), np.array(om)
+    late = t > 0.05
+    a, alpha = (np.polyfit(t[late], y[late], 1)[0] for y in (u, om))
+    if math.tan(th) < 3.5 * mu:
+        assert a == pytest.approx(5 / 7 * g * math.sin(th), rel=0.005)
+        assert alpha * R == pytest.approx(a, rel=0.005)
+        assert s.energies()["friction"] < 1e-6 * e0  # no slip
+    else:
+        assert a == pytest.approx(g * (math.sin(th) - mu * math.cos(th)), rel=0.005)
+        assert alpha * R == pytest.approx(2.5 * mu * g * math.cos(th), rel=0.005)
+    assert s.energies()["total"] == pytest.approx(e0, rel=1e-3)
+
+
 def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
     """A sphere rolling on the floor against a rolling moment at its limit μ_r R* f_n (Ai
     et al. 2011 model C; R* = r on a wall, f_n = mg): m a = F, I α = −F r − μ_r r m g and

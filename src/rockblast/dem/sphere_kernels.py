@@ -76,17 +76,17 @@ def _neighbours(i, x, r, active, key, ny, nz, order, sk, out, m):
 
 
 @njit(cache=True, parallel=True)
-def _search(x, r, active, key, ny, nz, order, sk, off, out):
-    """Each sphere, in parallel: with ``out`` empty its number of partners into off[i + 1],
-    else its partners written from out[off[i]] (its own part: no race)."""
+def _search(x, r, active, key, ny, nz, order, sk, off, out, fill):
+    """Each sphere, in parallel: without ``fill`` its number of partners into off[i + 1],
+    with it its partners written from out[off[i]] (its own part: no race)."""
     for i in prange(x.shape[0]):
         if not active[i]:
             continue
-        if out.size == 0:
-            off[i + 1] = _neighbours(i, x, r, active, key, ny, nz, order, sk, out, 0)
-        else:
+        if fill:
             part = out[off[i] : off[i + 1]]
             _neighbours(i, x, r, active, key, ny, nz, order, sk, part, 0)
+        else:
+            off[i + 1] = _neighbours(i, x, r, active, key, ny, nz, order, sk, out, 0)
 
 
 @njit(cache=True)
@@ -103,11 +103,11 @@ def _find_pairs(x, r, active, cell):
     order = np.argsort(key)
     sk = key[order]
     off = np.zeros(n + 1, np.int64)
-    _search(x, r, active, key, ny, nz, order, sk, off, np.empty(0, np.int64))
+    _search(x, r, active, key, ny, nz, order, sk, off, np.empty(0, np.int64), False)
     for i in range(n):
         off[i + 1] += off[i]
     out = np.empty(off[n], np.int64)
-    _search(x, r, active, key, ny, nz, order, sk, off, out)
+    _search(x, r, active, key, ny, nz, order, sk, off, out, True)
     return np.sort(out)
 
 
