@@ -385,6 +385,8 @@ def test_results_do_not_depend_on_the_thread_count():
         (lambda: spheres([[0, 0, 0]], 0.1, RHO, v=[[0, np.inf, 0]]), "v"),
         (lambda: spheres([[0, 0, 0]], 0.1, RHO, w=[1.0, 2.0]), "w"),
         (lambda: SphereState([[0, 0]], [[0, 0, 0]], [0.1], [1.0], [1.0]), "x"),
+        (lambda: spheres([[0, 0], [1, 1]], 0.1, RHO), "x"),
+        (lambda: spheres(np.zeros((0, 3)), 0.1, RHO), "x"),
         (lambda: SphereState([[0, 0, 0]], [[0, 0, 0]], [0.1], [1.0], [0.0]), "inertia"),
         (lambda: spheres([[0, 0, 0]], 0.1, RHO, group=[-1]), "group"),
         (lambda: Planes([[0, 0, 0]], [[0, 0, 0]]), "planes.normal"),

@@ -27,8 +27,8 @@ def _vectors(name, value, n):
 
 
 def _scalars(name, value, n):
-    a = np.broadcast_to(np.asarray(value, float), (n,)).copy() if np.ndim(value) == 0 else None
-    a = np.asarray(value, float).ravel().copy() if a is None else a
+    a = np.asarray(value, float)
+    a = np.full(n, float(a)) if a.ndim == 0 else a.ravel().copy()
     if a.size != n:
         raise InputError(name, a.size, f"needs one value per sphere ({n})")
     if not np.all(np.isfinite(a) & (a > 0)):
@@ -95,9 +95,13 @@ def sphere_inertia(m, r):
 
 def spheres(x, r, density, v=None, **kw) -> SphereState:
     """Uniform spheres of radius ``r`` and ``density`` at ``x`` (n, 3) (module docstring)."""
-    n = np.asarray(x, float).size // 3
+    xa = np.asarray(x, float)
+    if xa.size == 0 or xa.size % 3 or xa.shape[-1] != 3:
+        raise InputError("x", xa.shape, "needs rows of 3 components (one per sphere)")
+    n = xa.size // 3
     if not (np.all(np.isfinite(density)) and np.all(np.asarray(density) > 0)):
         raise InputError("density", density, "must be finite and positive")
     r = _scalars("r", r, n)
     m = sphere_mass(r, np.broadcast_to(np.asarray(density, float), r.shape))
-    return SphereState(x, np.zeros((n, 3)) if v is None else v, r, m, sphere_inertia(m, r), **kw)
+    v = np.zeros((n, 3)) if v is None else v
+    return SphereState(xa, v, r, m, sphere_inertia(m, r), **kw)
