@@ -156,6 +156,26 @@ def test_sphere_on_a_skew_incline_rolls_or_slides_with_the_rigid_body_accelerati
     assert s.energies()["total"] == pytest.approx(e0, rel=1e-3)
 
 
+def test_sphere_rolling_off_a_fixed_dome_leaves_it_at_cos_10_17():
+    """A sphere rolling without slipping from the top of a fixed sphere (μ = 5) leaves it
+    where the normal force vanishes: energy m g (R + r)(1 − cos θ) = ½ m v² (1 + 2/5) and
+    m v²/(R + r) = m g cos θ give cos θ = 10/17, θ = 53.97° (frictionless sliding: 2/3,
+    48.19°). The contact normal turns by 51° while the contact sticks, so the tangential
+    spring must follow it (without the projection onto the tangent plane: 56.9°)."""
+    big, g, kn = 1.0, 9.81, 1e5
+    th = math.radians(3.0)
+    st = spheres([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], [big, R], RHO, fixed=[True, False])
+    d = big + R - st.mass[1] * g * math.cos(th) / kn
+    st.x[1] = (d * math.sin(th), 0.0, d * math.cos(th))
+    s = SphereSystem(st, ContactParams(kn=kn, restitution=0.5, friction=5.0))
+    e0, dt = s.energies()["total"], s.stable_dt()
+    while s.pairs.size:
+        s.step(dt)
+    leave = math.degrees(math.atan2(st.x[1, 0], st.x[1, 2]))
+    assert leave == pytest.approx(math.degrees(math.acos(10 / 17)), abs=0.5)
+    assert s.energies()["total"] == pytest.approx(e0, rel=1e-3)
+
+
 def test_rolling_sphere_decelerates_at_five_sevenths_mu_r_g_and_stops():
     """A sphere rolling on the floor against a rolling moment at its limit μ_r R* f_n (Ai
     et al. 2011 model C; R* = r on a wall, f_n = mg): m a = F, I α = −F r − μ_r r m g and
