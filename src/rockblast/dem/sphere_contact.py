@@ -1,5 +1,6 @@
-"""Tangential contact law of the 3D DEM: a spring vector carried per contact (the normal
-law and the restitution → damping rule are rockblast.dem.contact's, shared with 2D).
+"""Tangential and rolling contact laws of the 3D DEM: a spring vector and a rolling moment
+vector carried per contact (the normal law, the restitution → damping rule and the rolling
+stiffness and damping are rockblast.dem.contact's, shared with 2D).
 
 Written with NumPy ufuncs on separate components (x, y, z), so the same source serves
 scalars in the Numba kernels (the ``*_nb`` twins) and arrays of contacts in the NumPy
