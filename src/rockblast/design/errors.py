@@ -117,8 +117,9 @@ def _reason(err: dict, holder: type[BaseModel] | None, key: Any) -> str:
     if typ in ("dict_type", "model_type", "model_attributes_type"):
         return "expected a table (key = value pairs)"
     if typ == "literal_error":
-        allowed = [a.strip().strip("'\"") for a in str(ctx.get("expected", "")).split(" or ")]
-        allowed = [x for part in allowed for x in part.split(", ")]
+        # pydantic's "'a', 'b' or 'c'": split on both separators, then unquote each
+        parts = str(ctx.get("expected", "")).split(" or ")
+        allowed = [x.strip().strip("'\"") for part in parts for x in part.split(", ")]
         hint = (
             did_you_mean(err.get("input"), allowed, 1) if isinstance(err.get("input"), str) else ""
         )
