@@ -27,7 +27,7 @@ S = 0.25  # lattice spacing (m): 2.5 hole diameters
 D, CHARGE = 0.1, 1.4  # block_3d's hole and charge (m)
 
 
-def _design(scaling="equivalent_cavity", spacing=S, dim=3):
+def _data(scaling="equivalent_cavity", spacing=S, dim=3) -> dict:
     data = block_3d(resolution={"spacing": f"{spacing} m", "loading": "borehole_pressure"})
     data["bench"]["charge_scaling"] = scaling
     if dim == 2:
@@ -35,7 +35,11 @@ def _design(scaling="equivalent_cavity", spacing=S, dim=3):
         data["bench"].pop("width")
         data["bench"]["spacing"] = "1.2 m"
         data["holes"][0]["collar"] = data["holes"][0]["collar"][:2]
-    return design_from_dict(data)
+    return data
+
+
+def _design(scaling="equivalent_cavity", spacing=S, dim=3):
+    return design_from_dict(_data(scaling, spacing, dim))
 
 
 @pytest.fixture(scope="module")
@@ -90,14 +94,8 @@ def test_refused_in_2d_and_with_explicit_products(tmp_path):
     assert one.value.field == "charge_scaling"
     import tomli_w
 
-    data = block_3d()
-    data["bench"]["charge_scaling"] = "equivalent_cavity"
-    data["dimension"] = 2
-    data["bench"].pop("width")
-    data["bench"]["spacing"] = "1.2 m"
-    data["holes"][0]["collar"] = data["holes"][0]["collar"][:2]
     path = tmp_path / "d.toml"
-    path.write_text(tomli_w.dumps(data))
+    path.write_text(tomli_w.dumps(_data(dim=2)))
     res = CliRunner().invoke(cli, ["check", str(path)])
     assert res.exit_code == 2 and "charge_scaling" in res.output
 

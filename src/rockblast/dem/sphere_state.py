@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rockblast.dem.state import Bodies
 from rockblast.errors import InputError
 
 
@@ -37,7 +38,7 @@ def _scalars(name, value, n):
 
 
 @dataclass
-class SphereState:
+class SphereState(Bodies):
     """Spheres: centre ``x`` (n, 3), velocity ``v`` (n, 3), angular velocity ``w`` (n, 3)
     (rad/s, right-handed), radius ``r``, ``mass``, ``inertia`` (n,); ``fixed`` mask;
     ``group`` the contact group of each sphere (an index into the system's contact table,
@@ -69,14 +70,6 @@ class SphereState:
         if g.shape != (n,) or np.any(g < 0):
             raise InputError("group", g.tolist()[:5], "one contact-group index ≥ 0 per sphere")
         self.group = np.ascontiguousarray(g)
-
-    @property
-    def n(self) -> int:
-        return int(self.r.size)
-
-    @property
-    def inv_mass(self) -> np.ndarray:
-        return np.where(self.fixed, 0.0, 1.0 / self.mass)
 
     @property
     def inv_inertia(self) -> np.ndarray:

@@ -141,11 +141,9 @@ class SphereSystem:
             self.step(dt)
 
     def check(self) -> None:
-        s = self.state
-        bad = ~(np.all(np.isfinite(s.x), axis=1) & np.all(np.isfinite(s.v), axis=1))
-        if bad.any():
-            idx = np.flatnonzero(bad).tolist()
-            raise InstabilityError(self.time, self.step_count, idx, [], "spheres non-finite")
+        bad = self.state.non_finite()
+        if bad:
+            raise InstabilityError(self.time, self.step_count, bad, [], "spheres non-finite")
 
     # ---------------------------------------------------------------- bookkeeping
     def momentum(self) -> np.ndarray:

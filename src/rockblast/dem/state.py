@@ -56,8 +56,25 @@ class ContactParams:
         return np.array(p + (self.friction, self.rolling, self.rolling_damping), float)
 
 
+class Bodies:
+    """What discs and spheres share: their count, inverse masses (0 for fixed bodies) and
+    the rows whose position or velocity is not finite (for the systems' check)."""
+
+    @property
+    def n(self) -> int:
+        return int(self.r.size)
+
+    @property
+    def inv_mass(self) -> np.ndarray:
+        return np.where(self.fixed, 0.0, 1.0 / self.mass)
+
+    def non_finite(self) -> list[int]:
+        ok = np.all(np.isfinite(self.x), axis=1) & np.all(np.isfinite(self.v), axis=1)
+        return np.flatnonzero(~ok).tolist()
+
+
 @dataclass
-class DiscState:
+class DiscState(Bodies):
     """Discs: centre ``x`` (n, 2), velocity ``v`` (n, 2), angular velocity ``w`` (n,)
         (counter-clockwise), rotation ``theta``, radius ``r``, ``mass``, ``inertia``; ``fixed``
         and ``rotates`` masks; ``t_start`` when each disc enters (s); ``drag`` the factor
@@ -96,14 +113,6 @@ class DiscState:
         )
         if np.any(~(self.r > 0)) or np.any(~(self.mass > 0)) or np.any(~(self.inertia > 0)):
             raise InputError("discs", n, "radius, mass and inertia must be positive")
-
-    @property
-    def n(self) -> int:
-        return int(self.r.size)
-
-    @property
-    def inv_mass(self) -> np.ndarray:
-        return np.where(self.fixed, 0.0, 1.0 / self.mass)
 
     @property
     def inv_inertia(self) -> np.ndarray:

@@ -237,12 +237,10 @@ class DEMSystem:
             self.step(dt)
 
     def check(self) -> None:
-        s = self.state
-        bad = ~(np.all(np.isfinite(s.x), axis=1) & np.all(np.isfinite(s.v), axis=1))
-        if bad.any():
-            idx = np.flatnonzero(bad)
+        bad = self.state.non_finite()
+        if bad:
             raise InstabilityError(
-                self.time, self.step_count, idx.tolist(), [], "DEM discs with a non-finite state"
+                self.time, self.step_count, bad, [], "DEM discs with a non-finite state"
             )
 
     def fields(self) -> dict[str, np.ndarray]:
